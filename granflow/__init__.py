@@ -1,0 +1,2 @@
+"""granflow: a plugin-driven numba DEM framework for granular materials."""
+__version__ = "0.1.0"

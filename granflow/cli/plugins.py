@@ -1,0 +1,59 @@
+"""``granflow plugins``: what is installed, with each plugin's parameters, units and defaults."""
+from __future__ import annotations
+
+from pydantic_core import PydanticUndefined
+
+from granflow.plugin_api.registry import get_registry
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("plugins", help="list installed plugins and their parameters")
+    p.add_argument("--kind", choices=["contact_model", "damping", "wall_driver", "diagnostic"])
+    p.set_defaults(func=main)
+
+
+def describe_fields(model) -> list[str]:
+    lines = []
+    for name, f in model.model_fields.items():
+        if name == "kind":
+            continue
+        extra = f.json_schema_extra if isinstance(f.json_schema_extra, dict) else {}
+        unit = extra.get("unit", "")
+        default = "required" if f.default is PydanticUndefined and f.default_factory is None \
+            else f"default {f.default_factory() if f.default_factory else f.default!r}"
+        bounds = [str(m) for m in f.metadata]
+        ann = getattr(f.annotation, "__name__", str(f.annotation)).replace("typing.", "")
+        lines.append(f"      {name} ({ann}{', ' + unit if unit else ''}; {default}"
+                     f"{'; ' + ', '.join(bounds) if bounds else ''}): {f.description or ''}")
+    return lines
+
+
+def main(args) -> int:
+    reg = get_registry()
+    for kind, table in reg.plugins.items():
+        if args.kind and kind != args.kind:
+            continue
+        print(f"{kind}:")
+        if not table:
+            print("  (none installed)")
+        for name, cls in sorted(table.items()):
+            doc = (cls.__doc__ or "").strip().splitlines()
+            print(f"  {name}  [{reg.origin.get(cls, '?')}]")
+            if doc:
+                print(f"    {doc[0]}")
+            if kind == "damping":
+                print(f"    scope: {cls.scope}")
+            print("    parameters:")
+            print("\n".join(describe_fields(cls.Params)) or "      (none)")
+            if kind == "contact_model":
+                print("    per-material parameters:")
+                print("\n".join(describe_fields(cls.MaterialParams)))
+                if cls.history:
+                    print("    contact history: " + ", ".join(
+                        f"{h.name} [{h.unit}] ({h.description})" for h in cls.history))
+    if reg.problems:
+        print("problems:")
+        for p in reg.problems:
+            print(f"  {p.source}: {p.reason}")
+        return 1
+    return 0

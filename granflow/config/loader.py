@@ -1,0 +1,231 @@
+"""Reading, overriding and validating run configs, with errors a person can act on.
+
+Every error names the key path (``materials.ball.kn``), the offending value and what is
+allowed. ``load_config`` is the one entry point used by the CLI and by tests.
+"""
+from __future__ import annotations
+
+import copy
+import re
+import typing
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from granflow.config.schema import config_model
+
+
+class ConfigError(ValueError):
+    """An invalid config; ``problems`` holds one line per error."""
+
+    def __init__(self, problems: list[str], source: str = "config"):
+        self.problems = problems
+        super().__init__(f"{source}: {len(problems)} problem(s)\n  " + "\n  ".join(problems))
+
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader, with YAML 1.2 floats: ``1e8`` and ``1.0e8`` are numbers
+    (YAML 1.1 would read them as strings)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+                |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                |[-+]?\.(?:inf|Inf|INF)
+                |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."))
+
+
+def parse_yaml(text: str):
+    return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
+
+
+def read_yaml(path: str | Path) -> dict:
+    text = Path(path).read_text()
+    try:
+        data = parse_yaml(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "unknown position"
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise ConfigError([f"malformed YAML at {where}: {problem}"], str(path)) from None
+    if not isinstance(data, dict):
+        raise ConfigError([f"the top level must be a mapping of keys, got {type(data).__name__}"],
+                          str(path))
+    return data
+
+
+def apply_overrides(raw: dict, overrides: list[str]) -> dict:
+    """Apply ``dotted.key=value`` overrides (value parsed as YAML; list items by index)."""
+    data = copy.deepcopy(raw)
+    for item in overrides:
+        if "=" not in item:
+            raise ConfigError([f"--set '{item}': expected dotted.key=value"])
+        key, _, text = item.partition("=")
+        value = parse_yaml(text) if text.strip() else None
+        parts = key.strip().split(".")
+        node: Any = data
+        for depth, part in enumerate(parts):
+            last = depth == len(parts) - 1
+            where = ".".join(parts[: depth + 1])
+            if isinstance(node, list):
+                try:
+                    idx = int(part)
+                    node[idx]  # noqa: B018 - index check
+                except (ValueError, IndexError):
+                    raise ConfigError([f"--set {key}: '{where}' needs a list index "
+                                       f"0..{len(node) - 1}"]) from None
+                if last:
+                    node[idx] = value
+                else:
+                    node = node[idx]
+            elif isinstance(node, dict):
+                if last:
+                    node[part] = value
+                else:
+                    node = node.setdefault(part, {})
+            else:
+                raise ConfigError([f"--set {key}: '{'.'.join(parts[:depth])}' is a value, "
+                                   "not a section"])
+    return data
+
+
+def _allowed_keys(model: type[BaseModel], loc: tuple, data: Any) -> list[str] | None:
+    """Walk the model along an error location; the field names allowed at its end."""
+    cur: Any = model
+    node = data
+    for part in loc[:-1]:
+        origin = typing.get_origin(cur)
+        if isinstance(cur, type) and issubclass(cur, BaseModel):
+            f = cur.model_fields.get(part) if isinstance(part, str) else None
+            if f is None:
+                return None
+            cur = f.annotation
+            node = node.get(part) if isinstance(node, dict) else None
+            continue
+        if origin is typing.Annotated:
+            cur = typing.get_args(cur)[0]
+            origin = typing.get_origin(cur)
+        args = typing.get_args(cur)
+        if origin in (list, tuple) and isinstance(part, int):
+            cur = args[0]
+            node = node[part] if isinstance(node, list) and part < len(node) else None
+        elif origin is dict:
+            cur = args[1]
+            node = node.get(part) if isinstance(node, dict) else None
+        elif origin in (typing.Union, getattr(__import__("types"), "UnionType", None)):
+            members = [a for a in args if isinstance(a, type) and issubclass(a, BaseModel)]
+            match = [m for m in members if m.model_fields.get("kind") is not None
+                     and m.model_fields["kind"].default == part]
+            if match:
+                cur = match[0]
+            elif len(members) == 1:
+                cur = members[0]
+                return _allowed_keys(cur, (part, *loc[loc.index(part) + 1:]), node)
+            else:
+                return None
+        else:
+            return None
+    # unwrap containers at the end
+    while True:
+        origin = typing.get_origin(cur)
+        if origin is typing.Annotated:
+            cur = typing.get_args(cur)[0]
+        elif origin in (typing.Union,) and len(typing.get_args(cur)) > 0:
+            kinds = [a for a in typing.get_args(cur) if isinstance(a, type)
+                     and issubclass(a, BaseModel)]
+            if len(kinds) == 1:
+                cur = kinds[0]
+            else:
+                return None
+        else:
+            break
+    if isinstance(cur, type) and issubclass(cur, BaseModel):
+        return list(cur.model_fields)
+    return None
+
+
+def format_errors(exc: ValidationError, model: type[BaseModel], data: dict) -> list[str]:
+    lines = []
+    for e in exc.errors():
+        loc = tuple(e["loc"])
+        path = ".".join(str(p) for p in loc) or "(top level)"
+        msg = e["msg"]
+        if e["type"] == "value_error" and "\n" in msg or msg.startswith("Value error, "):
+            # cross-reference problems are already formatted, one per line
+            for line in msg.removeprefix("Value error, ").split("\n"):
+                lines.append(line if not loc else f"{path}: {line}")
+            continue
+        if e["type"] == "extra_forbidden":
+            allowed = _allowed_keys(model, loc, data)
+            hint = f"; allowed keys: {', '.join(allowed)}" if allowed else ""
+            lines.append(f"{path}: unknown key{hint}")
+            continue
+        got = "" if e["type"] == "missing" else f" (got {e.get('input')!r})"
+        ctx = e.get("ctx") or {}
+        allowed = ""
+        if "expected" in ctx:
+            allowed = f"; allowed: {ctx['expected']}"
+        lines.append(f"{path}: {msg}{got}{allowed}")
+    return lines
+
+
+def validate(raw: dict, source: str = "config"):
+    """Validate a raw mapping into a RunConfig, or raise ConfigError listing every problem."""
+    model = config_model()
+    try:
+        cfg = model.model_validate(raw)
+    except ValidationError as exc:
+        raise ConfigError(format_errors(exc, model, raw), source) from None
+    problems = check_initial_overlaps(cfg)
+    if problems:
+        raise ConfigError(problems, source)
+    return cfg
+
+
+def load_config(path: str | Path, overrides: list[str] | None = None):
+    """Read a YAML config, apply ``--set`` overrides and validate it."""
+    raw = apply_overrides(read_yaml(path), overrides or [])
+    return validate(raw, str(path))
+
+
+def check_initial_overlaps(cfg) -> list[str]:
+    """Particles overlapping each other by more than the smaller radius are an error."""
+    if len(cfg.particles) < 2:
+        return []
+    x = np.array([p.x for p in cfg.particles])
+    y = np.array([p.y for p in cfg.particles])
+    r = np.array([p.radius for p in cfg.particles])
+    cell = 2.0 * r.max()
+    keys = {}
+    cx = np.floor(x / cell).astype(np.int64)
+    cy = np.floor(y / cell).astype(np.int64)
+    for i in range(len(x)):
+        keys.setdefault((cx[i], cy[i]), []).append(i)
+    out = []
+    for (kx, ky), members in keys.items():
+        cand = [j for dx in (-1, 0, 1) for dy in (-1, 0, 1) for j in keys.get((kx + dx, ky + dy), ())]
+        cand = np.array(cand)
+        for i in members:
+            js = cand[cand > i]
+            if js.size == 0:
+                continue
+            d = np.hypot(x[js] - x[i], y[js] - y[i])
+            overlap = r[i] + r[js] - d
+            bad = overlap > np.minimum(r[i], r[js])
+            for j, ov in zip(js[bad], overlap[bad], strict=True):
+                out.append(f"particles.{i} and particles.{j}: initial overlap {ov:.4g} m exceeds "
+                           "the smaller radius (allowed: overlap < radius)")
+                if len(out) >= 20:
+                    return out + ["... (further overlaps not listed)"]
+    return out
+
+
+def dump_yaml(cfg) -> str:
+    """The resolved config as YAML text (written into every output file)."""
+    return yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False)

@@ -1,0 +1,349 @@
+"""Python side of a run: build the state from a config, fuse the kernel, drive the chunks.
+
+Nothing here runs per particle or per contact: the cycle is the fused njit kernel; this class
+schedules it in chunks between diagnostic samples, enlarges buffers when the kernel asks, and
+drains contact events to the diagnostics that want them.
+"""
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from granflow.engine import codegen
+from granflow.engine.layout import (
+    E_CONSTRAINT,
+    E_DASHPOT,
+    E_GRAVITY,
+    E_LOCAL,
+    E_SLIP,
+    E_WALLS,
+    ES_KINETIC,
+    ES_STRAIN,
+    F_DT,
+    F_GX,
+    F_GY,
+    F_PX_HI,
+    F_PX_LO,
+    F_PY_HI,
+    F_PY_LO,
+    F_RANGE,
+    F_RMAX,
+    F_SKIN,
+    F_T,
+    FIX_SPIN,
+    FIX_VX,
+    FIX_VY,
+    I_LOST,
+    I_NEEDED,
+    I_NEVENTS,
+    I_PER_X,
+    I_PER_Y,
+    I_REBUILD,
+    I_STATUS,
+    I_STEP,
+    STATUS_BOX_TOO_SMALL,
+    STATUS_DONE,
+    STATUS_EVENTS_FULL,
+    STATUS_GROW_CELLS,
+    STATUS_GROW_PAIRS,
+    STATUS_GROW_WPAIRS,
+)
+from granflow.engine.state import EngineState
+from granflow.laws.mixing import combine_friction
+from granflow.plugin_api.registry import Registry, get_registry
+
+_FIX_BITS = {"vx": FIX_VX, "vy": FIX_VY, "spin": FIX_SPIN}
+
+
+def _padded(rows: list[np.ndarray]) -> np.ndarray:
+    width = max([len(r) for r in rows] + [1])
+    out = np.zeros((max(len(rows), 1), width))
+    for k, r in enumerate(rows):
+        out[k, : len(r)] = r
+    return out
+
+
+class Simulation:
+    """One experiment, ready to run: ``Simulation(cfg).run()``."""
+
+    def __init__(self, cfg, registry: Registry | None = None):
+        self.cfg = cfg
+        self.registry = registry or get_registry()
+        reg = self.registry
+        self.law = reg.get("contact_model", cfg.contact_model.kind)
+        self.law_params = cfg.contact_model
+        damping = [(reg.get("damping", d.kind), d) for d in cfg.damping]
+        self.dashpots = [(c, p) for c, p in damping if c.scope == "contact"]
+        self.particle_dampings = [(c, p) for c, p in damping if c.scope == "particle"]
+        driver_classes: list[type] = []
+        for d in cfg.wall_drivers:
+            c = reg.get("wall_driver", d.kind)
+            if c not in driver_classes:
+                driver_classes.append(c)
+        diag_classes = [reg.get("diagnostic", d.kind) for d in cfg.diagnostics]
+        needs = set().union(*[c.requires for c in diag_classes]) if diag_classes else set()
+        self.selection = codegen.Selection(
+            contact_model=self.law,
+            dashpots=tuple(c for c, _ in self.dashpots),
+            particle_dampings=tuple(c for c, _ in self.particle_dampings),
+            wall_drivers=tuple(driver_classes),
+            energy="energy" in needs,
+            events="contact_events" in needs,
+        )
+        self.material_names = list(cfg.materials)
+        self._law_materials = {
+            name: self.law.MaterialParams.model_validate(m.model_extra or {})
+            for name, m in cfg.materials.items()
+        }
+        n_segments = sum(len(w.points) - 1 for w in cfg.walls)
+        self.state = st = EngineState(len(cfg.particles), n_segments, len(self.law.history))
+        self._build_particles()
+        self._build_walls(driver_classes)
+        self.tables = self._build_tables()
+        st.hist_init[:] = [h.initial for h in self.law.history]
+        self.dt = self._time_step()
+        integ = cfg.integration
+        self.n_steps = integ.steps if integ.steps is not None else max(1, round(integ.duration / self.dt))
+        self._init_scalars()
+        self.kernel = None
+        self.compile_seconds: float | None = None
+        self.compile_cached = False
+        self.wall_seconds = 0.0
+        self.out = None  # the run's output writer, set by run_experiment
+        self.diagnostics = [c(p, self) for c, p in zip(diag_classes, cfg.diagnostics, strict=True)]
+
+    # -- building -----------------------------------------------------------------------------
+    def _build_particles(self) -> None:
+        cfg, st = self.cfg, self.state
+        index = {n: k for k, n in enumerate(self.material_names)}
+        for k, p in enumerate(cfg.particles):
+            st.pos[k] = (p.x, p.y)
+            st.vel[k] = (p.vx, p.vy)
+            st.omg[k] = p.spin
+            st.rad[k] = p.radius
+            st.mat[k] = index[p.material]
+            st.fix[k] = sum(_FIX_BITS[f] for f in set(p.fix))
+            rho = cfg.materials[p.material].density
+            if cfg.mass_model.kind == "sphere":
+                m = 4.0 / 3.0 * math.pi * p.radius**3 * rho
+                st.inertia[k] = 0.4 * m * p.radius**2
+            else:
+                m = math.pi * p.radius**2 * cfg.mass_model.thickness * rho
+                st.inertia[k] = 0.5 * m * p.radius**2
+            st.mass[k] = m
+        st.pos_ref[:] = st.pos
+
+    def _build_walls(self, driver_classes: list[type]) -> None:
+        cfg = self.cfg
+        index = {n: k for k, n in enumerate(self.material_names)}
+        segs = []
+        self.segment_wall: list[str] = []
+        for w in cfg.walls:
+            for a, b in zip(w.points[:-1], w.points[1:], strict=True):
+                segs.append((w, a, b))
+                self.segment_wall.append(w.id)
+        st = self.state
+        driver_rows = []
+        by_id: dict[str, tuple[int, int]] = {}
+        for d in cfg.wall_drivers:
+            cls = self.registry.get("wall_driver", d.kind)
+            row = len(driver_rows)
+            driver_rows.append(cls.pack(d))
+            for wid in d.walls:
+                by_id[wid] = (driver_classes.index(cls), row)
+        for k, (w, a, b) in enumerate(segs):
+            st.wa[k] = a
+            st.wb[k] = b
+            st.wbase[k] = w.velocity
+            st.wmat[k] = index[w.material]
+            if w.remove_at is not None:
+                st.wt_remove[k] = w.remove_at
+            if w.id in by_id:
+                st.wdrv_kind[k], st.wdrv_row[k] = by_id[w.id]
+        self.driver_coeff = _padded(driver_rows)
+
+    def _build_tables(self) -> tuple:
+        names = self.material_names
+        nm = len(names)
+        mats = self.cfg.materials
+        lm = self._law_materials
+        rule = self.law_params.friction_rule
+        width = len(self.law.pack(self.law_params, lm[names[0]], lm[names[0]], False))
+        cm_c = np.zeros((nm, nm, width))
+        cm_wc = np.zeros((nm, nm, width))
+        mu_t = np.zeros((nm, nm))
+        rng_t = np.zeros((nm, nm))
+        rng_wt = np.zeros((nm, nm))
+        for a, na in enumerate(names):
+            for b, nb in enumerate(names):
+                cm_c[a, b] = self.law.pack(self.law_params, lm[na], lm[nb], False)
+                cm_wc[a, b] = self.law.pack(self.law_params, lm[na], lm[nb], True)
+                mu_t[a, b] = combine_friction(rule, mats[na].friction, mats[nb].friction)
+                rng_t[a, b] = self.law.interaction_range(cm_c[a, b])
+                rng_wt[a, b] = self.law.interaction_range(cm_wc[a, b])
+        for r in (rng_t, rng_wt):
+            if (r < 0).any():
+                raise ValueError(f"contact model '{self.law.name}' declared a negative range")
+        dpc = _padded([c.pack(p) for c, p in self.dashpots])
+        pdc = _padded([c.pack(p) for c, p in self.particle_dampings])
+        self.coeff = {"ball": cm_c, "wall": cm_wc, "mu": mu_t, "mu_wall": mu_t.copy()}
+        return (cm_c, cm_wc, mu_t, mu_t.copy(), rng_t, rng_wt, dpc, pdc, self.driver_coeff)
+
+    def critical_timestep(self) -> float:
+        """PFC's t_crit = min over particles of sqrt(m / k_particle) (s)."""
+        st = self.state
+        k = np.array([self.law.particle_stiffness(self._law_materials[n])
+                      for n in self.material_names])
+        return float(np.min(np.sqrt(st.mass / k[st.mat])))
+
+    def _time_step(self) -> float:
+        integ = self.cfg.integration
+        if integ.dt == "auto":
+            return integ.safety * self.critical_timestep()
+        return float(integ.dt)
+
+    def _init_scalars(self) -> None:
+        st, cfg = self.state, self.cfg
+        f, i = st.sim_f, st.sim_i
+        f[F_DT] = self.dt
+        f[F_GX], f[F_GY] = cfg.gravity
+        r_min = float(st.rad.min())
+        self.skin = cfg.integration.skin or 0.2 * r_min
+        f[F_SKIN] = self.skin
+        f[F_RMAX] = float(st.rad.max())
+        f[F_RANGE] = float(max(self.tables[4].max(), self.tables[5].max()))
+        if cfg.domain.periodic_x is not None:
+            i[I_PER_X] = 1
+            f[F_PX_LO], f[F_PX_HI] = cfg.domain.periodic_x
+        if cfg.domain.periodic_y is not None:
+            i[I_PER_Y] = 1
+            f[F_PY_LO], f[F_PY_HI] = cfg.domain.periodic_y
+        i[I_REBUILD] = 1
+        st.wvel[:] = st.wbase  # walls move with their velocity at t = -dt/2 .. dt/2
+
+    # -- running ------------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return float(self.state.sim_f[F_T])
+
+    @property
+    def step(self) -> int:
+        return int(self.state.sim_i[I_STEP])
+
+    def compile(self) -> float:
+        """Fuse and compile (or load from cache) the kernel; returns the seconds it took."""
+        if self.kernel is not None:
+            return 0.0
+        t0 = time.perf_counter()
+        self.kernel = codegen.kernel_module(self.selection)
+        self.kernel.run_chunk(0, *self.state.kernel_args(self.tables))
+        self.compile_seconds = time.perf_counter() - t0
+        self.compile_cached = bool(sum(self.kernel.run_chunk.stats.cache_hits.values()))
+        return self.compile_seconds
+
+    def advance(self, n: int) -> None:
+        """Run n steps, growing buffers and draining events as the kernel asks."""
+        self.compile()
+        st = self.state
+        target = self.step + n
+        t0 = time.perf_counter()
+        while self.step < target:
+            self.kernel.run_chunk(target - self.step, *st.kernel_args(self.tables))
+            status = int(st.sim_i[I_STATUS])
+            if status == STATUS_DONE:
+                continue
+            needed = int(st.sim_i[I_NEEDED])
+            if status == STATUS_GROW_PAIRS:
+                st.grow_pairs(needed)
+            elif status == STATUS_GROW_WPAIRS:
+                st.grow_wall_pairs(needed)
+            elif status == STATUS_GROW_CELLS:
+                st.grow_cells(needed)
+            elif status == STATUS_EVENTS_FULL:
+                if st.sim_i[I_NEVENTS] == 0:
+                    st.grow_events(len(st.pairs["i"]) + len(st.wpairs["i"]) + 16)
+                self.drain_events()
+            elif status == STATUS_BOX_TOO_SMALL:
+                raise ValueError(
+                    "periodic box too small: each periodic length must hold at least 3 cells of "
+                    f"2*r_max + skin = {2 * st.sim_f[F_RMAX] + self.skin:.4g} m")
+            else:
+                raise RuntimeError(f"kernel stopped with unknown status {status}")
+        self.wall_seconds += time.perf_counter() - t0
+        if st.sim_i[I_LOST]:
+            raise RuntimeError(f"{st.sim_i[I_LOST]} active contacts vanished at a neighbour-list "
+                               "rebuild (an engine bug: please report it with the config)")
+
+    def drain_events(self) -> None:
+        st = self.state
+        n = int(st.sim_i[I_NEVENTS])
+        if n == 0:
+            return
+        batch = st.events[:n].copy()
+        st.sim_i[I_NEVENTS] = 0
+        for d in self.diagnostics:
+            if "contact_events" in d.requires:
+                d.on_events(self, batch)
+
+    def run(self, progress: Callable[[Simulation], None] | None = None,
+            progress_every: float = 1.0) -> None:
+        """Run to the configured end, sampling diagnostics at their intervals."""
+        self.compile()
+        for d in self.diagnostics:
+            d.start(self)
+        next_sample = {id(d): self.step + d.interval_steps for d in self.diagnostics
+                       if d.interval_steps}
+        chunk = 64
+        last_report = time.perf_counter()
+        while self.step < self.n_steps:
+            stop = min([self.n_steps, self.step + chunk, *next_sample.values()])
+            t0 = time.perf_counter()
+            self.advance(stop - self.step)
+            elapsed = time.perf_counter() - t0
+            # aim for chunks of ~0.2 s so progress stays responsive without Python overhead
+            if elapsed < 0.1:
+                chunk = min(chunk * 2, 1 << 20)
+            elif elapsed > 0.4:
+                chunk = max(chunk // 2, 1)
+            self.drain_events()
+            for d in self.diagnostics:
+                if next_sample.get(id(d)) == self.step:
+                    d.sample(self)
+                    next_sample[id(d)] = self.step + d.interval_steps
+            if progress and time.perf_counter() - last_report >= progress_every:
+                progress(self)
+                last_report = time.perf_counter()
+        self.drain_events()
+
+    # -- read-outs ----------------------------------------------------------------------------
+    def energies(self) -> dict[str, float]:
+        """Energy terms (J) at the last force evaluation, time-centred (see engine/energy.py)."""
+        st = self.state
+        acc, last = st.en_acc, st.en_last
+
+        def centred(k):
+            return float(acc[k] - 0.5 * last[k])
+
+        e = {
+            "kinetic": float(st.en_state[ES_KINETIC]),
+            "strain": float(st.en_state[ES_STRAIN]),
+            "slip": float(acc[E_SLIP]),
+            "dashpot": centred(E_DASHPOT),
+            "local_damping": centred(E_LOCAL),
+            "gravity_work": centred(E_GRAVITY),
+            "wall_work": centred(E_WALLS),
+            "constraint_work": centred(E_CONSTRAINT),
+        }
+        e["balance"] = (e["kinetic"] + e["strain"] + e["slip"] + e["dashpot"]
+                        + e["local_damping"] - e["gravity_work"] - e["wall_work"]
+                        - e["constraint_work"])
+        return e
+
+    def kinetic_energy(self) -> float:
+        """Kinetic energy from the current half-step velocities (J)."""
+        st = self.state
+        return float(0.5 * np.sum(st.mass * np.sum(st.vel**2, axis=1))
+                     + 0.5 * np.sum(st.inertia * st.omg**2))

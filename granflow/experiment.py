@@ -1,0 +1,215 @@
+"""Run one experiment from a validated config: the pre-run report, the run with progress,
+output, diagnostics' reports and the config's checks (measured vs expected)."""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from granflow.config.expressions import ExpressionError, evaluate
+from granflow.config.loader import dump_yaml
+from granflow.engine.simulation import Simulation
+from granflow.io.hdf5 import RunWriter
+
+MIN_STEPS_PER_CONTACT = 20
+
+
+@dataclass
+class CheckResult:
+    label: str
+    measured: float
+    expected: float
+    passed: bool
+    detail: str
+
+
+@dataclass
+class RunResult:
+    sim: Simulation
+    measured: dict[str, float]
+    checks: list[CheckResult] = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        return all(c.passed for c in self.checks)
+
+
+def contact_table(sim: Simulation) -> tuple[list[str], list[str]]:
+    """Lines describing the resolved contact parameters per material pair, and warnings."""
+    st = sim.state
+    names = sim.material_names
+    used = sorted(set(st.mat.tolist()))
+    wall_used = sorted(set(st.wmat.tolist()))
+    lines, warnings = [], []
+    m_min = {m: float(st.mass[st.mat == m].min()) for m in used}
+    pairs = [(a, b, False) for a in used for b in used if b >= a]
+    pairs += [(a, w, True) for a in used for w in wall_used]
+    for a, b, wall in pairs:
+        coeff = sim.coeff["wall" if wall else "ball"][a, b]
+        mu = sim.coeff["mu_wall" if wall else "mu"][a, b]
+        m_eff = m_min[a] if wall else m_min[a] * m_min[b] / (m_min[a] + m_min[b])
+        label = f"{names[a]} - {'wall ' if wall else ''}{names[b]}"
+        lin = sim.law.linear_stiffness(coeff)
+        parts = [f"mu {mu:.4g}"]
+        tc = None
+        if lin is not None:
+            kn, ks = lin
+            parts.insert(0, f"kn {kn:.4g} N/m, ks {ks:.4g} N/m")
+            tc = math.pi * math.sqrt(m_eff / kn)
+            expected = {"e_n": 1.0, "t_c": tc} if not sim.dashpots else None
+            for cls, p in sim.dashpots:
+                parts.append(f"{cls.name}: " + ", ".join(
+                    f"{k} {v}" for k, v in p.model_dump().items() if k != "kind"))
+                if hasattr(p, "beta_n"):
+                    parts.append(f"gamma_n {2 * p.beta_n * math.sqrt(m_eff * kn):.4g} N s/m")
+                if len(sim.dashpots) == 1:
+                    expected = cls.linear_collision(p, kn, m_eff)
+            if expected:
+                tc = expected["t_c"]
+                parts.append(f"expected e_n {expected['e_n']:.5f}, t_c {tc:.4g} s")
+        else:
+            parts.insert(0, "nonlinear law")
+        if tc is not None:
+            spc = tc / sim.dt
+            parts.append(f"{spc:.0f} steps per contact (m_eff {m_eff:.4g} kg)")
+            if spc < MIN_STEPS_PER_CONTACT:
+                warnings.append(f"WARNING {label}: a contact lasts only {spc:.1f} steps "
+                                f"(< {MIN_STEPS_PER_CONTACT}); reduce dt or integration.safety")
+        lines.append(f"  {label}: " + "; ".join(parts))
+    return lines, warnings
+
+
+def derived_values(sim: Simulation) -> dict:
+    st = sim.state
+    return {"mass": st.mass.tolist(), "inertia": st.inertia.tolist(), "radius": st.rad.tolist(),
+            "dt": sim.dt, "n_steps": sim.n_steps, "duration": sim.n_steps * sim.dt,
+            "t_crit": sim.critical_timestep(), "time": sim.time}
+
+
+def final_state(sim: Simulation) -> dict[str, float]:
+    st = sim.state
+    out = {}
+    for k in range(min(len(st.pos), 100)):
+        for name, v in (("x", st.pos[k, 0]), ("y", st.pos[k, 1]), ("vx", st.vel[k, 0]),
+                        ("vy", st.vel[k, 1]), ("spin", st.omg[k])):
+            out[f"final.particle.{k}.{name}"] = float(v)
+    out["final.time"] = sim.time
+    out["final.kinetic_energy"] = sim.kinetic_energy()
+    return out
+
+
+def evaluate_checks(sim: Simulation, measured: dict[str, float]) -> list[CheckResult]:
+    names = dict(sim.cfg.model_dump(mode="json"))
+    names["derived"] = derived_values(sim)
+    results = []
+    for c in sim.cfg.checks:
+        if c.measured not in measured:
+            near = [k for k in measured if k.split(".")[0] == c.measured.split(".")[0]][:8]
+            results.append(CheckResult(c.label, math.nan, math.nan, False,
+                                       f"no measured quantity '{c.measured}' (some that exist: "
+                                       f"{', '.join(near) or ', '.join(list(measured)[:8])})"))
+            continue
+        try:
+            expected = float(evaluate(c.expected, names))
+        except (ExpressionError, TypeError, ValueError, ZeroDivisionError) as exc:
+            results.append(CheckResult(c.label, measured[c.measured], math.nan, False, str(exc)))
+            continue
+        got = measured[c.measured]
+        tol = c.atol + c.rtol * abs(expected)
+        ok = abs(got - expected) <= tol
+        rel = abs(got - expected) / abs(expected) if expected else math.inf
+        results.append(CheckResult(c.label, got, expected, ok,
+                                   f"|diff| {abs(got - expected):.3g} (rel {rel:.2e}), "
+                                   f"allowed {tol:.3g}"))
+    return results
+
+
+class Progress:
+    """One line of progress on stderr: simulated time, steps/s and ETA."""
+
+    def __init__(self, stream=None):
+        self.stream = stream or sys.stderr
+        self.tty = getattr(self.stream, "isatty", lambda: False)()
+        self.t0 = time.perf_counter()
+        self.step0 = 0
+
+    def __call__(self, sim: Simulation) -> None:
+        frac = sim.step / sim.n_steps
+        elapsed = time.perf_counter() - self.t0
+        rate = (sim.step - self.step0) / elapsed if elapsed > 0 else 0.0
+        eta = (sim.n_steps - sim.step) / rate if rate > 0 else math.inf
+        bar = "#" * int(30 * frac)
+        line = (f"[{bar:<30}] {100 * frac:5.1f}%  t = {sim.time:.5g} / "
+                f"{sim.n_steps * sim.dt:.5g} s  {rate:.3g} steps/s  "
+                f"{rate * len(sim.state.pos):.3g} particle-steps/s  ETA {_hms(eta)}")
+        self.stream.write(("\r" + line) if self.tty else line + "\n")
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.tty:
+            self.stream.write("\n")
+
+
+def _hms(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "--:--"
+    s = int(seconds)
+    return f"{s // 3600:d}:{s % 3600 // 60:02d}:{s % 60:02d}"
+
+
+def run_experiment(cfg, out_path: str | Path | None = None, echo=print,
+                   progress: bool = True) -> RunResult:
+    sim = Simulation(cfg)
+    st = sim.state
+    echo(f"granflow run: {cfg.title or 'untitled'}")
+    echo(f"  {len(st.pos)} particles, {len(st.wa)} wall segments; kernel {sim.selection.describe()}")
+    t_crit = sim.critical_timestep()
+    how = "fixed" if cfg.integration.dt != "auto" else f"auto = {cfg.integration.safety} x t_crit"
+    echo(f"  dt {sim.dt:.4g} s ({how}; t_crit = sqrt(m_min/k) = {t_crit:.4g} s), "
+         f"{sim.n_steps} steps = {sim.n_steps * sim.dt:.5g} s")
+    lines, warnings = contact_table(sim)
+    echo("  resolved contact parameters (worst case: lightest particles):")
+    for line in lines + warnings:
+        echo(line)
+    t0 = time.perf_counter()
+    sim.compile()
+    echo(f"  kernel {'loaded from cache' if sim.compile_cached else 'compiled'} in "
+         f"{time.perf_counter() - t0:.2f} s"
+         + ("" if sim.compile_cached else " (cached for next time)"))
+    writer = None
+    if out_path:
+        writer = RunWriter(out_path, dump_yaml(cfg), sim.registry.manifest(),
+                           kernel=sim.selection.describe(), dt=sim.dt, n_steps=sim.n_steps)
+        writer.walls(st.wa, st.wb, sim.segment_wall)
+    sim.out = writer
+    bar = Progress() if progress else None
+    try:
+        sim.run(progress=bar, progress_every=cfg.output.progress_every)
+    finally:
+        if bar:
+            bar.close()
+        measured = final_state(sim)
+        for d in sim.diagnostics:
+            measured.update(d.measured())
+        if writer is not None:
+            for d in sim.diagnostics:
+                d.finish(sim, writer)
+            writer.summary(measured, wall_seconds=sim.wall_seconds)
+            writer.close()
+    rate = sim.n_steps / sim.wall_seconds if sim.wall_seconds else math.inf
+    echo(f"  done: {sim.n_steps} steps in {sim.wall_seconds:.2f} s ({rate:.3g} steps/s, "
+         f"{rate * len(st.pos):.3g} particle-steps/s)")
+    for d in sim.diagnostics:
+        for line in d.report():
+            echo("  " + line)
+    result = RunResult(sim, measured, evaluate_checks(sim, measured))
+    if result.checks:
+        echo("  checks (measured vs expected):")
+        for c in result.checks:
+            echo(f"    [{'PASS' if c.passed else 'FAIL'}] {c.label}: measured {c.measured:.6g}, "
+                 f"expected {c.expected:.6g}; {c.detail}")
+    if out_path:
+        echo(f"  output: {out_path}")
+    return result

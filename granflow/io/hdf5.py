@@ -1,0 +1,85 @@
+"""HDF5 output of a run (layout in docs/output-format.md), readable with plain h5py/numpy.
+
+    /                  attrs: granflow_version, config_yaml, plugin_manifest (JSON),
+                              kernel (combination), dt, n_steps, created
+    /timeseries/<name> one dataset per column ("t" and the quantities), attrs units
+    /tables/<name>     one dataset per column (e.g. collisions)
+    /snapshots/<k>     position (N,2), velocity (N,2), spin, radius, material, force; attr time
+    /walls             segment end points a, b (final), wall id per segment
+    /summary           attrs: measured quantities at the end of the run
+
+Snapshots are flushed as they are written. An XDMF sidecar (same name, .xdmf) is kept current
+(every 20 snapshots and at the end) so ParaView opens the particle snapshots directly as a time series.
+"""
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+import granflow
+from granflow.io.xdmf import write_xdmf
+
+
+class RunWriter:
+    def __init__(self, path: str | Path, config_yaml: str, manifest: list[dict], **attrs):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.f = h5py.File(self.path, "w")
+        self.f.attrs["granflow_version"] = granflow.__version__
+        self.f.attrs["config_yaml"] = config_yaml
+        self.f.attrs["plugin_manifest"] = json.dumps(manifest)
+        self.f.attrs["created"] = time.strftime("%Y-%m-%dT%H:%M:%S%z")
+        for k, v in attrs.items():
+            self.f.attrs[k] = v
+        self.snapshot_times: list[float] = []
+        self.snapshot_sizes: list[int] = []
+
+    def timeseries(self, name: str, columns: dict[str, np.ndarray], units: str = "SI",
+                   description: str = "") -> None:
+        g = self.f.require_group("timeseries").create_group(name)
+        g.attrs["units"] = units
+        g.attrs["description"] = description or ""
+        for k, v in columns.items():
+            g.create_dataset(k, data=np.asarray(v))
+
+    def table(self, name: str, columns: dict[str, np.ndarray], description: str = "") -> None:
+        g = self.f.require_group("tables").create_group(name)
+        g.attrs["description"] = description or ""
+        for k, v in columns.items():
+            g.create_dataset(k, data=np.asarray(v))
+
+    def snapshot(self, t: float, arrays: dict[str, np.ndarray]) -> None:
+        k = len(self.snapshot_times)
+        g = self.f.require_group("snapshots").create_group(f"{k:06d}")
+        g.attrs["time"] = t
+        for name, a in arrays.items():
+            g.create_dataset(name, data=np.asarray(a))
+        self.snapshot_times.append(t)
+        self.snapshot_sizes.append(len(arrays["position"]))
+        self.f.flush()
+        if k % 20 == 0:  # keep the sidecar current without rewriting it at every snapshot
+            write_xdmf(self.path, self.snapshot_times, self.snapshot_sizes)
+
+    def walls(self, a: np.ndarray, b: np.ndarray, ids: list[str]) -> None:
+        g = self.f.create_group("walls")
+        g.create_dataset("a", data=a)
+        g.create_dataset("b", data=b)
+        g.create_dataset("id", data=np.array(ids, dtype="S"))
+
+    def summary(self, measured: dict[str, float], **attrs) -> None:
+        g = self.f.require_group("summary")
+        for k, v in measured.items():
+            g.attrs[k] = v
+        for k, v in attrs.items():
+            g.attrs[k] = v
+
+    def close(self) -> None:
+        if self.snapshot_times:
+            write_xdmf(self.path, self.snapshot_times, self.snapshot_sizes)
+        if self.f:
+            self.f.close()
+            self.f = None

@@ -1,0 +1,22 @@
+"""What a plugin author imports: hook markers, the plugin base classes and history fields."""
+from granflow.plugin_api.hookspecs import hookimpl
+from granflow.plugin_api.kinds import (
+    ContactModel,
+    ContactModelParams,
+    DampingScheme,
+    Diagnostic,
+    HistoryField,
+    PluginParams,
+    WallDriver,
+)
+
+__all__ = [
+    "hookimpl",
+    "ContactModel",
+    "ContactModelParams",
+    "DampingScheme",
+    "Diagnostic",
+    "HistoryField",
+    "PluginParams",
+    "WallDriver",
+]

@@ -1,0 +1,194 @@
+"""Base classes of the four plugin kinds, and the contract each one states.
+
+Every plugin class declares ``name`` (the ``kind`` tag used in configs), a pydantic ``Params``
+model (its own parameter schema: units in ``json_schema_extra={"unit": ...}``, bounds as
+pydantic constraints) and, for the kinds that run inside the cycle, module-level
+``@njit`` functions with the fixed signatures below. The engine imports those functions by
+module and name into one generated kernel per combination, so they must be plain module-level
+numba dispatchers (``numba.njit(cache=True)`` recommended), never closures.
+
+Sign conventions (2D, SI units): the unit normal n points from particle j (or the wall) to
+particle i; the overlap is ``delta = R_i + R_j - |r_i - r_j|`` (m) and ``ddelta = d(delta)/dt``
+(m/s, > 0 while approaching); the tangent is t = (-n_y, n_x) and ``vt`` is the tangential
+contact velocity of i relative to j (m/s, Eq. 4.49 of the thesis). A positive normal force
+pushes the particles apart; the tangential force acts on i along +t.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class PluginParams(BaseModel):
+    """Base of every plugin's parameter model: strict (unknown keys rejected) and frozen."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class ContactModelParams(PluginParams):
+    """Model-wide options shared by all contact models (the per-material values live in
+    ``materials`` and are checked against the model's ``MaterialParams``)."""
+
+    friction_rule: Literal["min", "harmonic", "geometric"] = Field(
+        "min",
+        description="How two surfaces' friction coefficients combine; PFC uses the minimum.",
+    )
+
+
+@dataclass(frozen=True)
+class HistoryField:
+    """One float64 column of per-contact history owned by a contact model.
+
+    ``initial`` is the value of a fresh contact; the engine resets the column to it when the
+    contact ends, so a new contact between the same pair starts clean. In 2D all history is
+    stored in the contact's local frame (normal, tangent), so it is frame-consistent by
+    construction; ``kind`` says what it holds ("scalar" or "tangential": a tangential force
+    component, which 3D will store as a vector rotated with the contact frame).
+    """
+
+    name: str
+    description: str
+    unit: str
+    initial: float = 0.0
+    kind: Literal["scalar", "tangential"] = "scalar"
+
+
+class ContactModel:
+    """A contact law: normal force, tangential force and their stiffnesses.
+
+    Required njit functions (module level, attributes of the class):
+
+    ``normal_force(delta, ddelta, r_eff, m_eff, c, h) -> (fn, kn, ks, fn_friction, energy)``
+        ``fn`` elastic normal force (N, may be < 0 only within the declared interaction range);
+        ``kn`` current normal contact stiffness (N/m, used by dashpots and time-step
+        estimates); ``ks`` tangential contact stiffness (N/m); ``fn_friction`` the normal force
+        the Coulomb limit is taken of (N); ``energy`` elastic energy stored in the normal
+        spring (J). ``r_eff = R_i R_j/(R_i+R_j)`` (ball-wall: ``R_i``) in m, ``m_eff`` reduced
+        mass (kg), ``c`` this material pair's packed coefficients, ``h`` the contact's history
+        row (writable; the model owns its columns).
+
+    ``tangential_force(vt, dt, ks, mu, fn_friction, fn_damp, ft_damp, c, h)
+    -> (ft, ft_damp, energy, slip)``
+        ``ft`` elastic tangential force (N), ``ft_damp`` the tangential dashpot force the model
+        lets act (N; e.g. PFC switches it off while sliding), ``energy`` elastic energy of the
+        shear spring (J), ``slip`` energy dissipated by sliding in this step (J, >= 0).
+    """
+
+    kind: ClassVar[str] = "contact_model"
+    name: ClassVar[str]
+    Params: ClassVar[type[ContactModelParams]]
+    MaterialParams: ClassVar[type[BaseModel]]
+    history: ClassVar[tuple[HistoryField, ...]] = ()
+    elastic: ClassVar[bool] = False  # True: conserves energy without damping
+    cohesive: ClassVar[bool] = False  # True: may pull (fn < 0) within its interaction range
+    normal_force: ClassVar[Any]
+    tangential_force: ClassVar[Any]
+
+    @classmethod
+    def pack(cls, params, mat_i, mat_j, wall: bool) -> np.ndarray:
+        """Coefficient vector (float64, same length for every pair) for a pair of materials;
+        ``wall`` is True for a ball-wall pair (``mat_j`` is then the wall's material)."""
+        raise NotImplementedError
+
+    @classmethod
+    def interaction_range(cls, coeff: np.ndarray) -> float:
+        """Largest separation (m, >= 0) beyond touching at which the model still acts."""
+        return 0.0
+
+    @classmethod
+    def particle_stiffness(cls, material) -> float:
+        """The particle stiffness (N/m) that PFC's t_crit = sqrt(m_min / k) uses."""
+        raise NotImplementedError
+
+    @classmethod
+    def linear_stiffness(cls, coeff: np.ndarray) -> tuple[float, float] | None:
+        """(kn, ks) contact stiffnesses if the law is linear, else None (used for the
+        pre-run table of expected restitution and contact time)."""
+        return None
+
+
+class DampingScheme:
+    """Energy dissipation. ``scope`` is "contact" (a dashpot, evaluated per contact after the
+    normal force) or "particle" (a body damping on each particle's resultant force).
+
+    contact: ``dashpot(fn, ddelta, vt, kn, ks, m_eff, c) -> (fn_damp, ft_damp)`` with ``fn``
+    the elastic normal force so far (N), returning the normal and tangential damping forces (N).
+
+    particle: ``damp(f, v, c) -> f_damp``: per particle and per component (x, y, rotation),
+    ``f`` the resultant force or moment, ``v`` the current (half-step) velocity or spin;
+    returns the damping force or moment that is added to ``f``.
+    """
+
+    kind: ClassVar[str] = "damping"
+    name: ClassVar[str]
+    Params: ClassVar[type[PluginParams]]
+    scope: ClassVar[Literal["contact", "particle"]]
+    dashpot: ClassVar[Any] = None
+    damp: ClassVar[Any] = None
+
+    @classmethod
+    def pack(cls, params) -> np.ndarray:
+        raise NotImplementedError
+
+    @classmethod
+    def linear_collision(cls, params, kn: float, m_eff: float) -> dict[str, float] | None:
+        """Analytic central collision of a linear spring kn (N/m) and reduced mass m_eff (kg)
+        under this scheme alone: {"e_n": ..., "t_c": ...}, or None if unknown."""
+        return None
+
+
+class WallDriver:
+    """Prescribed wall motion: ``velocity(t, c) -> (vx, vy)`` (m/s) at time t (s).
+
+    ``Params`` must have a ``walls`` field: the wall ids (or groups) the driver moves.
+    """
+
+    kind: ClassVar[str] = "wall_driver"
+    name: ClassVar[str]
+    Params: ClassVar[type[PluginParams]]
+    velocity: ClassVar[Any]
+
+    @classmethod
+    def pack(cls, params) -> np.ndarray:
+        raise NotImplementedError
+
+
+class Diagnostic:
+    """An observer, called at Python level between kernel chunks (never inside the cycle).
+
+    ``requires`` lists engine capabilities compiled into the kernel for it: "energy" (energy
+    bookkeeping every step) and "contact_events" (contact creation/deletion records).
+    The engine calls ``start`` once, ``sample`` every ``interval_steps`` steps (when it is not
+    None), ``on_events`` with each drained batch of contact events, then ``finish`` with the
+    output writer. ``measured`` gives named scalars for config checks, ``report`` text lines.
+    """
+
+    kind: ClassVar[str] = "diagnostic"
+    name: ClassVar[str]
+    Params: ClassVar[type[PluginParams]]
+    requires: ClassVar[frozenset[str]] = frozenset()
+
+    def __init__(self, params, sim) -> None:
+        self.params = params
+        self.interval_steps: int | None = None
+
+    def start(self, sim) -> None:
+        pass
+
+    def sample(self, sim) -> None:
+        pass
+
+    def on_events(self, sim, events: np.ndarray) -> None:
+        pass
+
+    def finish(self, sim, out) -> None:
+        pass
+
+    def measured(self) -> dict[str, float]:
+        return {}
+
+    def report(self) -> list[str]:
+        return []

@@ -1,0 +1,220 @@
+"""Plugin discovery and contract checks.
+
+All plugins, the built-in ones included, come from the ``granflow`` entry-point group; the
+engine never imports a plugin by name. A plugin that fails to import, or a plugin class that
+breaks its kind's contract, is reported by name with the reason and left out, so one broken
+third-party package cannot take the framework down. Set ``GRANFLOW_DISABLE_PLUGIN_AUTOLOAD=1``
+to skip entry points (then register plugins explicitly, e.g. in tests).
+"""
+from __future__ import annotations
+
+import importlib.metadata
+import inspect
+import os
+import typing
+from dataclasses import dataclass, field
+from types import ModuleType
+
+import pluggy
+from pydantic import BaseModel
+
+from granflow.plugin_api.hookspecs import ENTRY_POINT_GROUP, PROJECT, GranflowSpec
+from granflow.plugin_api.kinds import (
+    ContactModel,
+    ContactModelParams,
+    DampingScheme,
+    Diagnostic,
+    HistoryField,
+    WallDriver,
+)
+
+KINDS = {
+    "contact_model": (ContactModel, "granflow_contact_models"),
+    "damping": (DampingScheme, "granflow_damping_schemes"),
+    "wall_driver": (WallDriver, "granflow_wall_drivers"),
+    "diagnostic": (Diagnostic, "granflow_diagnostics"),
+}
+
+
+class PluginError(RuntimeError):
+    """A plugin could not be loaded or used; the message names the plugin and the reason."""
+
+
+@dataclass
+class Problem:
+    source: str  # entry point or class
+    reason: str
+
+
+@dataclass(eq=False)
+class Registry:
+    """Plugin classes by kind and name, plus the problems met while loading."""
+
+    plugins: dict[str, dict[str, type]] = field(default_factory=lambda: {k: {} for k in KINDS})
+    origin: dict[type, str] = field(default_factory=dict)  # class -> "dist==version (module)"
+    problems: list[Problem] = field(default_factory=list)
+
+    def get(self, kind: str, name: str) -> type:
+        try:
+            return self.plugins[kind][name]
+        except KeyError:
+            broken = [p.reason for p in self.problems if f"'{name}'" in p.reason]
+            known = ", ".join(sorted(self.plugins[kind])) or "none"
+            msg = f"unknown {kind} plugin '{name}'; installed: {known}"
+            if broken:
+                msg += f" (a plugin of that name failed to load: {broken[0]})"
+            raise PluginError(msg) from None
+
+    def names(self, kind: str) -> list[str]:
+        return sorted(self.plugins[kind])
+
+    def manifest(self) -> list[dict[str, str]]:
+        """Names, kinds and origins of every loaded plugin (written into run outputs)."""
+        return [
+            {"kind": kind, "name": name, "origin": self.origin.get(cls, "?")}
+            for kind, table in self.plugins.items()
+            for name, cls in sorted(table.items())
+        ]
+
+    # -- building ---------------------------------------------------------------------------
+    def add_module(self, plugin: object, origin: str) -> None:
+        """Register one plugin object (a module with @hookimpl functions) and its classes."""
+        pm = pluggy.PluginManager(PROJECT)
+        pm.add_hookspecs(GranflowSpec)
+        try:
+            pm.register(plugin)
+        except Exception as exc:  # noqa: BLE001 - report any registration failure by name
+            self.problems.append(Problem(origin, f"cannot register: {exc}"))
+            return
+        for kind, (_base, hook_name) in KINDS.items():
+            try:
+                results = getattr(pm.hook, hook_name)()
+            except Exception as exc:  # noqa: BLE001
+                self.problems.append(Problem(origin, f"hook {hook_name} raised {exc!r}"))
+                continue
+            for group in results:
+                for cls in group or ():
+                    self.add_class(kind, cls, origin)
+
+    def add_class(self, kind: str, cls: type, origin: str) -> None:
+        reasons = contract_violations(kind, cls)
+        label = f"{kind} plugin '{getattr(cls, 'name', cls)}' from {origin}"
+        if reasons:
+            self.problems.append(Problem(origin, f"{label} breaks the contract: " + "; ".join(reasons)))
+            return
+        if cls.name in self.plugins[kind] and self.plugins[kind][cls.name] is not cls:
+            other = self.origin.get(self.plugins[kind][cls.name], "?")
+            self.problems.append(Problem(origin, f"{label} clashes with the one from {other}"))
+            return
+        self.plugins[kind][cls.name] = cls
+        self.origin[cls] = origin
+
+
+def _is_dispatcher(fn: object) -> bool:
+    from numba.core.registry import CPUDispatcher
+
+    return isinstance(fn, CPUDispatcher)
+
+
+def _kind_literal(params: type[BaseModel]) -> str | None:
+    f = params.model_fields.get("kind")
+    if f is None:
+        return None
+    args = typing.get_args(f.annotation)
+    return args[0] if typing.get_origin(f.annotation) is typing.Literal and len(args) == 1 else None
+
+
+def contract_violations(kind: str, cls: type) -> list[str]:
+    """What is wrong with a plugin class for its kind (an empty list: nothing)."""
+    base = KINDS[kind][0]
+    out: list[str] = []
+    if not (inspect.isclass(cls) and issubclass(cls, base)):
+        return [f"is not a subclass of granflow.plugin_api.{base.__name__}"]
+    name = getattr(cls, "name", None)
+    if not isinstance(name, str) or not name.replace("_", "").replace(".", "").isalnum():
+        out.append("'name' must be a string of letters, digits, '_' or '.'")
+    params = getattr(cls, "Params", None)
+    if not (inspect.isclass(params) and issubclass(params, BaseModel)):
+        out.append("'Params' must be a pydantic model")
+    else:
+        if params.model_config.get("extra") != "forbid":
+            out.append("'Params' must forbid unknown keys (derive from PluginParams)")
+        if _kind_literal(params) != name:
+            out.append(f"'Params' needs a field kind: Literal['{name}'] = '{name}'")
+    def need_njit(attr: str) -> None:
+        fn = getattr(cls, attr, None)
+        if fn is None:
+            out.append(f"missing njit function '{attr}'")
+        elif not _is_dispatcher(fn):
+            out.append(f"'{attr}' must be a module-level numba @njit function")
+        elif getattr(fn, "__module__", None) is None or not hasattr(
+            _module_of(fn), fn.__name__
+        ):
+            out.append(f"'{attr}' must be importable from its module (no closures)")
+    if kind == "contact_model":
+        if inspect.isclass(params) and not issubclass(params, ContactModelParams):
+            out.append("'Params' must derive from ContactModelParams")
+        mp = getattr(cls, "MaterialParams", None)
+        if not (inspect.isclass(mp) and issubclass(mp, BaseModel)):
+            out.append("'MaterialParams' must be a pydantic model")
+        if not all(isinstance(h, HistoryField) for h in getattr(cls, "history", ())):
+            out.append("'history' must be a tuple of HistoryField")
+        need_njit("normal_force")
+        need_njit("tangential_force")
+    elif kind == "damping":
+        scope = getattr(cls, "scope", None)
+        if scope == "contact":
+            need_njit("dashpot")
+        elif scope == "particle":
+            need_njit("damp")
+        else:
+            out.append("'scope' must be 'contact' or 'particle'")
+    elif kind == "wall_driver":
+        need_njit("velocity")
+        if inspect.isclass(params) and "walls" not in params.model_fields:
+            out.append("'Params' needs a 'walls' field (the wall ids it drives)")
+    return out
+
+
+def _module_of(fn) -> ModuleType:
+    import sys
+
+    return sys.modules.get(fn.__module__) or importlib.import_module(fn.__module__)
+
+
+def discover() -> Registry:
+    """A registry of every plugin published in the ``granflow`` entry-point group."""
+    reg = Registry()
+    if os.environ.get("GRANFLOW_DISABLE_PLUGIN_AUTOLOAD"):
+        return reg
+    for ep in sorted(importlib.metadata.entry_points(group=ENTRY_POINT_GROUP), key=lambda e: e.name):
+        dist = getattr(ep, "dist", None)
+        origin = f"{dist.name}=={dist.version}" if dist else ep.value
+        origin = f"{origin} (entry point '{ep.name}' = {ep.value})"
+        try:
+            obj = ep.load()
+        except Exception as exc:  # noqa: BLE001 - any import error is reported by name
+            reg.problems.append(Problem(origin, f"failed to import: {type(exc).__name__}: {exc}"))
+            continue
+        reg.add_module(obj, origin)
+    return reg
+
+
+_DEFAULT: Registry | None = None
+
+
+def get_registry() -> Registry:
+    """The process-wide registry, discovered once."""
+    global _DEFAULT
+    if _DEFAULT is None:
+        _DEFAULT = discover()
+    return _DEFAULT
+
+
+def set_registry(reg: Registry | None) -> None:
+    """Replace the process-wide registry (tests, embedding); None re-discovers next time."""
+    global _DEFAULT
+    _DEFAULT = reg
+    from granflow.config import schema
+
+    schema.clear_cache()

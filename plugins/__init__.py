@@ -1,0 +1,38 @@
+"""granflow's built-in plugins, published through the ``granflow`` entry point (``builtin``)
+exactly as a third-party package would publish its own."""
+from __future__ import annotations
+
+from granflow.plugin_api import hookimpl
+
+
+@hookimpl
+def granflow_contact_models():
+    from granflow_plugins.contact.hooke import Hooke
+
+    return [Hooke]
+
+
+@hookimpl
+def granflow_damping_schemes():
+    from granflow_plugins.damping.local import LocalDamping
+    from granflow_plugins.damping.viscous import ViscousDamping
+
+    return [ViscousDamping, LocalDamping]
+
+
+@hookimpl
+def granflow_wall_drivers():
+    from granflow_plugins.walls.constant import ConstantVelocity
+    from granflow_plugins.walls.sinusoidal import Sinusoidal
+
+    return [Sinusoidal, ConstantVelocity]
+
+
+@hookimpl
+def granflow_diagnostics():
+    from granflow_plugins.diagnostics.collisions import CollisionRecorder
+    from granflow_plugins.diagnostics.energy import EnergyBalance
+    from granflow_plugins.diagnostics.snapshots import Snapshots
+    from granflow_plugins.diagnostics.timeseries import TimeSeries
+
+    return [EnergyBalance, CollisionRecorder, TimeSeries, Snapshots]

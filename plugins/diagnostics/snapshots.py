@@ -1,0 +1,39 @@
+"""Particle snapshots at an interval (positions, velocities, spins, radii, materials), written
+to the output as they are taken so a crash loses nothing already recorded; the output's XDMF
+sidecar lets ParaView open them directly."""
+from __future__ import annotations
+
+from typing import Literal
+
+from granflow_plugins.diagnostics._interval import IntervalParams
+
+from granflow.plugin_api import Diagnostic
+
+
+class SnapshotParams(IntervalParams):
+    kind: Literal["snapshots"] = "snapshots"
+
+
+class Snapshots(Diagnostic):
+    name = "snapshots"
+    Params = SnapshotParams
+
+    def __init__(self, params, sim):
+        super().__init__(params, sim)
+        self.interval_steps = params.steps(sim.dt, max(1, sim.n_steps // 100))
+        self.count = 0
+
+    def start(self, sim):
+        self.sample(sim)
+
+    def sample(self, sim):
+        if sim.out is None:
+            return
+        st = sim.state
+        sim.out.snapshot(sim.time, {"position": st.pos, "velocity": st.vel, "spin": st.omg,
+                                    "radius": st.rad, "material": st.mat,
+                                    "force": st.frc})
+        self.count += 1
+
+    def report(self):
+        return [f"snapshots: {self.count} written"] if self.count else []

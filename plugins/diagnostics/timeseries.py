@@ -1,0 +1,103 @@
+"""Time series of named quantities at an interval (like PFC's ``history``).
+
+Quantities: ``particle.<index>.<x|y|vx|vy|spin|fx|fy|torque>``, ``wall.<id>.<x|y|vx|vy>``
+(first point and velocity of the wall's first segment), ``kinetic_energy``, ``contacts``
+(active ball-ball contacts), ``wall_contacts``. Velocities are the half-step values of the
+leapfrog scheme (PFC reports the same).
+"""
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from granflow_plugins.diagnostics._interval import IntervalParams
+from pydantic import Field, field_validator
+
+from granflow.engine.layout import I_NCONTACTS, I_NWCONTACTS
+from granflow.plugin_api import Diagnostic
+
+_PARTICLE = {"x": ("pos", 0), "y": ("pos", 1), "vx": ("vel", 0), "vy": ("vel", 1),
+             "spin": ("omg", None), "fx": ("frc", 0), "fy": ("frc", 1), "torque": ("trq", None)}
+_WALL = {"x": ("wa", 0), "y": ("wa", 1), "vx": ("wvel", 0), "vy": ("wvel", 1)}
+_GLOBAL = ("kinetic_energy", "contacts", "wall_contacts")
+
+
+class TimeSeriesParams(IntervalParams):
+    kind: Literal["timeseries"] = "timeseries"
+    name: str = Field("history", description="dataset name in the output")
+    quantities: list[str] = Field(min_length=1, description="quantities to record (see docs)")
+
+    @field_validator("quantities")
+    @classmethod
+    def _known(cls, qs):
+        for q in qs:
+            parts = q.split(".")
+            ok = (q in _GLOBAL
+                  or (len(parts) == 3 and parts[0] == "particle" and parts[1].isdigit()
+                      and parts[2] in _PARTICLE)
+                  or (len(parts) == 3 and parts[0] == "wall" and parts[2] in _WALL))
+            if not ok:
+                raise ValueError(
+                    f"unknown quantity '{q}'; allowed: {', '.join(_GLOBAL)}, "
+                    f"particle.<index>.<{'|'.join(_PARTICLE)}>, wall.<id>.<{'|'.join(_WALL)}>")
+        return qs
+
+
+class TimeSeries(Diagnostic):
+    """Record chosen quantities every interval."""
+
+    name = "timeseries"
+    Params = TimeSeriesParams
+
+    def __init__(self, params, sim):
+        super().__init__(params, sim)
+        self.interval_steps = params.steps(sim.dt, max(1, sim.n_steps // 1000))
+        self.getters = [self._getter(q, sim) for q in params.quantities]
+        self.t: list[float] = []
+        self.rows: list[list[float]] = []
+
+    @staticmethod
+    def _getter(q, sim):
+        parts = q.split(".")
+        st = sim.state
+        if q == "kinetic_energy":
+            return sim.kinetic_energy
+        if q == "contacts":
+            return lambda: float(st.sim_i[I_NCONTACTS])
+        if q == "wall_contacts":
+            return lambda: float(st.sim_i[I_NWCONTACTS])
+        if parts[0] == "particle":
+            idx = int(parts[1])
+            if idx >= len(st.pos):
+                raise ValueError(f"timeseries quantity '{q}': particle index {idx} out of range "
+                                 f"(0..{len(st.pos) - 1})")
+            arr, col = _PARTICLE[parts[2]]
+            if col is None:
+                return lambda: float(getattr(st, arr)[idx])
+            return lambda: float(getattr(st, arr)[idx, col])
+        wid = parts[1]
+        if wid not in sim.segment_wall:
+            raise ValueError(f"timeseries quantity '{q}': unknown wall '{wid}'")
+        seg = sim.segment_wall.index(wid)
+        arr, col = _WALL[parts[2]]
+        return lambda: float(getattr(st, arr)[seg, col])
+
+    def start(self, sim):
+        self.sample(sim)
+
+    def sample(self, sim):
+        self.t.append(sim.time)
+        self.rows.append([g() for g in self.getters])
+
+    def finish(self, sim, out):
+        if out is not None:
+            a = np.array(self.rows)
+            out.timeseries(self.params.name, {"t": np.array(self.t),
+                           **{q: a[:, k] for k, q in enumerate(self.params.quantities)}},
+                           units="SI", description=__doc__)
+
+    def measured(self):
+        if not self.rows:
+            return {}
+        return {f"{self.params.name}.{q}": v
+                for q, v in zip(self.params.quantities, self.rows[-1], strict=True)}

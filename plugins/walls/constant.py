@@ -1,0 +1,48 @@
+"""Constant wall velocity between start and stop: v(t) = (vx, vy) for start <= t < stop."""
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from numba import njit
+from pydantic import Field, model_validator
+
+from granflow.plugin_api import PluginParams, WallDriver
+
+VX, VY, START, STOP = range(4)
+
+
+class ConstantParams(PluginParams):
+    kind: Literal["constant"] = "constant"
+    walls: list[str] = Field(min_length=1, description="ids of the walls moved")
+    velocity: tuple[float, float] = Field(description="wall velocity", json_schema_extra={"unit": "m/s"})
+    start: float = Field(0.0, ge=0, description="time the motion starts", json_schema_extra={"unit": "s"})
+    stop: float | None = Field(None, gt=0, description="time it stops (none: never)",
+                               json_schema_extra={"unit": "s"})
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if self.stop is not None and self.stop <= self.start:
+            raise ValueError(f"stop ({self.stop}) must be after start ({self.start})")
+        return self
+
+
+@njit(cache=True)
+def velocity(t, c):
+    if t < c[START] or t >= c[STOP]:
+        return 0.0, 0.0
+    return c[VX], c[VY]
+
+
+class ConstantVelocity(WallDriver):
+    """Walls translating at a constant velocity during a time window."""
+
+    name = "constant"
+    Params = ConstantParams
+    velocity = velocity
+
+    @classmethod
+    def pack(cls, p: ConstantParams):
+        return np.array([p.velocity[0], p.velocity[1], p.start,
+                         math.inf if p.stop is None else p.stop])

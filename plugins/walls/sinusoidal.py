@@ -1,0 +1,81 @@
+"""Sinusoidal wall vibration (thesis Eqs. 3.7-3.14):
+
+    v(t) = v_peak * cos(omega (t - start) + phase) * d,   omega = 2 pi f,   start <= t < stop
+
+d is the unit direction. Give exactly one amplitude: v_peak (m/s), x_peak (m, v_peak = x_peak
+omega) or a_peak (m/s^2, v_peak = a_peak / omega). With phase = 0 the displacement is
+x(t) = x_peak sin(omega (t - start)), starting from rest position. Zero outside [start, stop).
+"""
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from numba import njit
+from pydantic import Field, model_validator
+
+from granflow.plugin_api import PluginParams, WallDriver
+
+V_PEAK, OMEGA, PHASE, START, STOP, DX, DY = range(7)
+
+
+class SinusoidalParams(PluginParams):
+    kind: Literal["sinusoidal"] = "sinusoidal"
+    walls: list[str] = Field(min_length=1, description="ids of the walls moved")
+    frequency: float = Field(gt=0, description="vibration frequency", json_schema_extra={"unit": "Hz"})
+    v_peak: float | None = Field(None, ge=0, description="peak velocity", json_schema_extra={"unit": "m/s"})
+    x_peak: float | None = Field(None, ge=0, description="peak displacement", json_schema_extra={"unit": "m"})
+    a_peak: float | None = Field(None, ge=0, description="peak acceleration",
+                                 json_schema_extra={"unit": "m/s^2"})
+    direction: tuple[float, float] = Field((1.0, 0.0), description="direction of motion (normalised)")
+    phase: float = Field(0.0, description="phase of the velocity cosine", json_schema_extra={"unit": "rad"})
+    start: float = Field(0.0, ge=0, description="time the vibration starts", json_schema_extra={"unit": "s"})
+    stop: float | None = Field(None, gt=0, description="time it stops (none: never)",
+                               json_schema_extra={"unit": "s"})
+
+    @model_validator(mode="after")
+    def _one_amplitude(self):
+        given = [k for k in ("v_peak", "x_peak", "a_peak") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(f"give exactly one of v_peak, x_peak, a_peak (got: {given or 'none'})")
+        if math.hypot(*self.direction) == 0.0:
+            raise ValueError("direction must not be the zero vector")
+        if self.stop is not None and self.stop <= self.start:
+            raise ValueError(f"stop ({self.stop}) must be after start ({self.start})")
+        return self
+
+    @property
+    def omega(self) -> float:
+        return 2.0 * math.pi * self.frequency
+
+    @property
+    def peak_velocity(self) -> float:
+        if self.v_peak is not None:
+            return self.v_peak
+        if self.x_peak is not None:
+            return self.x_peak * self.omega
+        return self.a_peak / self.omega
+
+
+@njit(cache=True)
+def velocity(t, c):
+    if t < c[START] or t >= c[STOP]:
+        return 0.0, 0.0
+    v = c[V_PEAK] * math.cos(c[OMEGA] * (t - c[START]) + c[PHASE])
+    return v * c[DX], v * c[DY]
+
+
+class Sinusoidal(WallDriver):
+    """Harmonic vibration of selected walls."""
+
+    name = "sinusoidal"
+    Params = SinusoidalParams
+    velocity = velocity
+
+    @classmethod
+    def pack(cls, p: SinusoidalParams):
+        norm = math.hypot(*p.direction)
+        return np.array([p.peak_velocity, p.omega, p.phase, p.start,
+                         math.inf if p.stop is None else p.stop,
+                         p.direction[0] / norm, p.direction[1] / norm])

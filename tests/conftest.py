@@ -1,0 +1,39 @@
+"""Shared builders for test configs (plain dicts, validated by granflow.config.validate)."""
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import pytest
+
+from granflow.config import validate
+
+ROOT = Path(__file__).resolve().parent.parent
+CONFIGS = ROOT / "configs"
+
+
+def two_balls(beta_n=0.0, notension=False, dt=1e-6, duration=1.5e-3, friction=0.0, ks=1e8,
+              y1=0.0, diagnostics=None, spin_fixed=True, extra_damping=(), speed=50.0):
+    """Thesis case 2/3 geometry: d = 1 m balls 2 m apart (here placed just apart), +-speed."""
+    fix = ["spin"] if spin_fixed else []
+    return {
+        "materials": {"ball": {"density": 1.0, "friction": friction, "kn": 1e8, "ks": ks}},
+        "particles": [
+            {"x": -0.5005, "y": y1, "radius": 0.5, "material": "ball", "vx": speed, "fix": fix},
+            {"x": 0.5005, "y": 0.0, "radius": 0.5, "material": "ball", "vx": -speed, "fix": fix},
+        ],
+        "contact_model": {"kind": "hooke"},
+        "damping": [{"kind": "viscous", "beta_n": beta_n, "notension": notension},
+                    *extra_damping],
+        "integration": {"dt": dt, "duration": duration},
+        "diagnostics": diagnostics if diagnostics is not None else [{"kind": "collisions"}],
+    }
+
+
+def build(raw):
+    return validate(copy.deepcopy(raw))
+
+
+@pytest.fixture
+def tmp_h5(tmp_path):
+    return tmp_path / "run.h5"
