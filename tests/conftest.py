@@ -14,13 +14,15 @@ CONFIGS = ROOT / "configs"
 
 def two_balls(beta_n=0.0, notension=False, dt=1e-6, duration=1.5e-3, friction=0.0, ks=1e8,
               y1=0.0, diagnostics=None, spin_fixed=True, extra_damping=(), speed=50.0):
-    """Thesis case 2/3 geometry: d = 1 m balls 2 m apart (here placed just apart), +-speed."""
+    """Thesis case 2/3 geometry: d = 1 m balls, ball 0 offset by y1, placed 1 mm short of
+    touching (instead of 2 m apart: same collision, fewer steps), moving at +-speed."""
     fix = ["spin"] if spin_fixed else []
+    x0 = 0.5 * (1.0 - y1 * y1) ** 0.5 + 0.0005
     return {
         "materials": {"ball": {"density": 1.0, "friction": friction, "kn": 1e8, "ks": ks}},
         "particles": [
-            {"x": -0.5005, "y": y1, "radius": 0.5, "material": "ball", "vx": speed, "fix": fix},
-            {"x": 0.5005, "y": 0.0, "radius": 0.5, "material": "ball", "vx": -speed, "fix": fix},
+            {"x": -x0, "y": y1, "radius": 0.5, "material": "ball", "vx": speed, "fix": fix},
+            {"x": x0, "y": 0.0, "radius": 0.5, "material": "ball", "vx": -speed, "fix": fix},
         ],
         "contact_model": {"kind": "hooke"},
         "damping": [{"kind": "viscous", "beta_n": beta_n, "notension": notension},

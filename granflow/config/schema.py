@@ -13,7 +13,7 @@ import math
 from functools import lru_cache
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from granflow.plugin_api.registry import Registry, get_registry
 
@@ -102,12 +102,17 @@ class Integration(Strict):
     steps: int | None = Field(None, gt=0, description="number of steps (instead of duration)")
     skin: float | None = Field(None, gt=0, description="Verlet skin (m); default 0.2 * r_min")
 
+    @field_validator("dt")
+    @classmethod
+    def _positive(cls, dt):
+        if isinstance(dt, float) and not dt > 0:
+            raise ValueError(f"dt must be > 0 s or 'auto' (got {dt})")
+        return dt
+
     @model_validator(mode="after")
     def _length(self):
         if (self.duration is None) == (self.steps is None):
             raise ValueError("give exactly one of integration.duration or integration.steps")
-        if isinstance(self.dt, float) and not self.dt > 0:
-            raise ValueError(f"dt must be > 0 (got {self.dt})")
         return self
 
 
@@ -191,8 +196,8 @@ def _build(registry: Registry) -> type[BaseModel]:
                         allowed = ", ".join(["density", "friction", *law.MaterialParams.model_fields])
                         got = "" if e["type"] == "missing" else f" (got {e.get('input')!r})"
                         hint = f"; allowed keys: {allowed}" if e["type"] == "extra_forbidden" else ""
-                        problems.append(f"{loc}: {e['msg']}{got} [contact model "
-                                        f"'{law.name}']{hint}")
+                        msg = "unknown key" if e["type"] == "extra_forbidden" else e["msg"] + got
+                        problems.append(f"{loc}: {msg} [contact model '{law.name}']{hint}")
             mats = sorted(self.materials)
             for k, p in enumerate(self.particles):
                 if p.material not in self.materials:

@@ -38,7 +38,7 @@ from granflow.engine.layout import (
 )
 
 
-@njit(cache=True)
+@njit
 def energy_pass(vel, omg, vel_old, omg_old, frc, trq, fdamp, rad, mass, inertia, fix,
                 p_i, p_j, p_act, p_cf, p_nrm, q_i, q_w, q_act, q_cf, q_nrm, wvel, wvel_old,
                 sim_f, sim_i, en_acc, en_last, en_state):
@@ -108,7 +108,7 @@ def energy_pass(vel, omg, vel_old, omg_old, frc, trq, fdamp, rad, mass, inertia,
     en_state[ES_STRAIN] = sim_f[F_STRAIN]
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _add(acc, last, k, w):
     acc[k] += w
     last[k] = w

@@ -24,7 +24,7 @@ from granflow.engine.layout import (
 )
 
 
-@njit(cache=True)
+@njit
 def record(ev, sim_i, etype, kind, i, j, t, nx, ny, vix, viy, wi, vjx, vjy, wj, t_force, t_created,
            delta):
     """Append one event row; the caller checks for room (see kernel: STATUS_EVENTS_FULL)."""

@@ -4,7 +4,7 @@ from __future__ import annotations
 from numba import njit
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def closest_on_segment(px, py, ax, ay, bx, by):
     """Closest point (m) of segment a-b to point p: returns (cx, cy)."""
     ex = bx - ax

@@ -41,7 +41,7 @@ from granflow.engine.layout import (
 )
 
 
-@njit(cache=True)
+@njit
 def wrap_positions(pos, sim_f, sim_i):
     """Bring positions back into the periodic box (only called at rebuilds)."""
     n = pos.shape[0]
@@ -57,7 +57,7 @@ def wrap_positions(pos, sim_f, sim_i):
             pos[i, 1] = lo + (pos[i, 1] - lo) % length
 
 
-@njit(cache=True)
+@njit
 def _grid_axis(coord, periodic, lo_p, hi_p, cutoff, n_active):
     """Origin, cell size and cell count along one axis."""
     if periodic:
@@ -77,7 +77,7 @@ def _grid_axis(coord, periodic, lo_p, hi_p, cutoff, n_active):
     return lo, size, nc
 
 
-@njit(cache=True)
+@njit
 def build_cells(pos, cutoff, cell_head, cell_next, sim_f, sim_i):
     """Fill the linked cells; returns (x0, hx, nx, y0, hy, ny) or nx = -1 on failure."""
     n = pos.shape[0]
@@ -108,7 +108,7 @@ def build_cells(pos, cutoff, cell_head, cell_next, sim_f, sim_i):
     return x0, hx, nx, y0, hy, ny
 
 
-@njit(cache=True)
+@njit
 def find_pairs(pos, rad, cell_head, cell_next, sim_f, sim_i, out_i, out_j, out_sh):
     """Candidate ball-ball pairs sorted by (i, j); returns the count (or -1 if out of room)."""
     n = pos.shape[0]
@@ -173,7 +173,7 @@ def find_pairs(pos, rad, cell_head, cell_next, sim_f, sim_i, out_i, out_j, out_s
     return count
 
 
-@njit(cache=True)
+@njit
 def find_wall_pairs(pos, rad, wa, wb, wact, sim_f, sim_i, out_i, out_w):
     """Candidate ball-wall pairs sorted by (i, wall); returns the count or -1."""
     extra = sim_f[F_RANGE] + sim_f[F_SKIN]
@@ -199,7 +199,7 @@ def find_wall_pairs(pos, rad, wa, wb, wact, sim_f, sim_i, out_i, out_w):
     return count
 
 
-@njit(cache=True)
+@njit
 def merge_state(n_old, old_i, old_j, n_new, new_i, new_j, act, hist, t0, tf, cf, nrm,
                 s_act, s_hist, s_t0, s_tf, s_cf, s_nrm, hist_init):
     """Carry per-contact state from the old sorted list into the new one (in scratch arrays).
@@ -236,7 +236,7 @@ def merge_state(n_old, old_i, old_j, n_new, new_i, new_j, act, hist, t0, tf, cf,
     return lost
 
 
-@njit(cache=True)
+@njit
 def _copy_back(n, s_i, s_j, s_act, s_hist, s_t0, s_tf, s_cf, s_nrm,
                p_i, p_j, act, hist, t0, tf, cf, nrm):
     for k in range(n):
@@ -250,7 +250,7 @@ def _copy_back(n, s_i, s_j, s_act, s_hist, s_t0, s_tf, s_cf, s_nrm,
         nrm[k, :] = s_nrm[k, :]
 
 
-@njit(cache=True)
+@njit
 def rebuild(pos, rad, pos_ref, wa, wb, wact, wdisp,
             p_i, p_j, p_sh, p_act, p_hist, p_t0, p_tf, p_cf, p_nrm,
             s_i, s_j, s_sh, s_act, s_hist, s_t0, s_tf, s_cf, s_nrm,

@@ -40,14 +40,14 @@ class HookeParams(ContactModelParams):
         False, description="keep the shear dashpot active while sliding (PFC: off)")
 
 
-@njit(cache=True)
+@njit
 def normal_force(delta, ddelta, r_eff, m_eff, c, h):
     kn = c[KN]
     fn = kn * delta if delta > 0.0 else 0.0
     return fn, kn, c[KS], fn, 0.5 * fn * fn / kn
 
 
-@njit(cache=True)
+@njit
 def tangential_force(vt, dt, ks, mu, fn_friction, fn_damp, ft_damp, c, h):
     fn_limit = fn_friction + fn_damp if c[COULOMB_WITH_DASHPOT] != 0.0 else fn_friction
     return incremental_coulomb(vt, dt, ks, mu, fn_limit, ft_damp, h, H_FS,

@@ -25,7 +25,7 @@ class LocalParams(PluginParams):
                          json_schema_extra={"unit": "1"})
 
 
-@njit(cache=True)
+@njit
 def damp(f, v, c):
     if v > 0.0:
         return -c[ALPHA] * abs(f)

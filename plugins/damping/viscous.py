@@ -31,7 +31,7 @@ class ViscousParams(PluginParams):
     notension: bool = Field(False, description="clip total normal force at >= 0 (no pull)")
 
 
-@njit(cache=True)
+@njit
 def dashpot(fn, ddelta, vt, kn, ks, m_eff, c):
     fd = 2.0 * c[BETA_N] * math.sqrt(m_eff * kn) * ddelta
     if c[NOTENSION] != 0.0 and fn + fd < 0.0:

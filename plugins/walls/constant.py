@@ -28,7 +28,7 @@ class ConstantParams(PluginParams):
         return self
 
 
-@njit(cache=True)
+@njit
 def velocity(t, c):
     if t < c[START] or t >= c[STOP]:
         return 0.0, 0.0

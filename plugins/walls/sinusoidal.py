@@ -58,7 +58,7 @@ class SinusoidalParams(PluginParams):
         return self.a_peak / self.omega
 
 
-@njit(cache=True)
+@njit
 def velocity(t, c):
     if t < c[START] or t >= c[STOP]:
         return 0.0, 0.0

@@ -1,0 +1,61 @@
+"""The performance benchmark bed: a settled, dense, periodic-in-x 2D bed of polydisperse disks
+on a floor (radii 4-6 mm, density 723.25 kg/m^3, the thesis' hopper material).
+
+``data/tile.data`` is one settled tile of 999 disks, 0.105 m wide (a LAMMPS data file:
+id type diameter density x y z); tiling it side by side gives an exact equilibrium of any width,
+so every code starts from the same static bed.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+TILE = Path(__file__).resolve().parent / "data" / "tile.data"
+
+
+def read_tile(path: Path = TILE) -> tuple[np.ndarray, float]:
+    """(rows of [diameter, density, x, y], tile width in m)."""
+    lines = path.read_text().splitlines()
+    width = None
+    for line in lines:
+        if line.endswith("xlo xhi"):
+            lo, hi = map(float, line.split()[:2])
+            width = hi - lo
+    start = next(i for i, line in enumerate(lines) if line.startswith("Atoms")) + 2
+    rows = []
+    for line in lines[start:]:
+        if not line.strip():
+            break
+        p = line.split()
+        rows.append([float(p[2]), float(p[3]), float(p[4]), float(p[5])])
+    a = np.array(rows)
+    return a[np.lexsort((a[:, 2], a[:, 3]))], width
+
+
+def bed(tiles: int) -> tuple[np.ndarray, float]:
+    """Disks of ``tiles`` tiles side by side: (rows [diameter, density, x, y], width)."""
+    a, width = read_tile()
+    return np.concatenate([a + np.array([0, 0, k * width, 0]) for k in range(tiles)]), tiles * width
+
+
+def bed_config(tiles: int, dt: float = 2.5e-7, steps: int = 1000, diagnostics=()) -> dict:
+    """A granflow config of the bed: Hooke with shear spring, friction 0.3 (particles and
+    floor), particle springs 1e8 N/m (contact 5e7), normal viscous damping ratio 0.2, gravity."""
+    disks, width = bed(tiles)
+    rho = float(disks[0, 1])
+    return {
+        "title": f"benchmark bed, {len(disks)} disks",
+        "gravity": [0.0, -9.81],
+        "domain": {"periodic_x": [0.0, width]},
+        "materials": {"grain": {"density": rho, "friction": 0.3, "kn": 1e8, "ks": 1e8},
+                      "floor": {"friction": 0.3, "kn": 1e8, "ks": 1e8}},
+        "particles": [{"x": float(x), "y": float(y), "radius": float(d / 2), "material": "grain"}
+                      for d, _, x, y in disks],
+        "walls": [{"id": "floor", "points": [[-0.05, 0.0], [width + 0.05, 0.0]],
+                   "material": "floor"}],
+        "contact_model": {"kind": "hooke"},
+        "damping": [{"kind": "viscous", "beta_n": 0.2}],
+        "integration": {"dt": dt, "steps": steps, "skin": 0.001},
+        "diagnostics": list(diagnostics),
+    }

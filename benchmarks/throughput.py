@@ -1,0 +1,68 @@
+"""Particle-steps per second of the engine on the settled benchmark bed, and compile time.
+
+    python benchmarks/throughput.py [--tiles 10] [--steps 10000] [--warmup 2000] [--cold]
+
+Default: 10 tiles = 9,990 disks (the thesis vessel width), Hooke + shear spring + friction 0.3 +
+normal viscous 0.2, dt 2.5e-7 s. ``--cold`` compiles into a fresh, empty kernel cache so the
+cold compile time is measured; otherwise the (possibly cached) load time is reported.
+Prints the figures; asserts nothing.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import numpy as np  # noqa: E402
+from beds import bed_config  # noqa: E402
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap.add_argument("--tiles", type=int, default=10)
+    ap.add_argument("--steps", type=int, default=10000)
+    ap.add_argument("--warmup", type=int, default=2000)
+    ap.add_argument("--cold", action="store_true", help="measure a cold compile (empty cache)")
+    args = ap.parse_args()
+    if args.cold:
+        os.environ["GRANFLOW_CACHE_DIR"] = tempfile.mkdtemp(prefix="granflow-cold-")
+    from granflow.config import validate
+    from granflow.engine.layout import I_NCONTACTS, I_NREBUILDS, I_NWCONTACTS
+    from granflow.engine.simulation import Simulation
+
+    t0 = time.perf_counter()
+    cfg = validate(bed_config(args.tiles, steps=args.warmup + args.steps))
+    t_cfg = time.perf_counter() - t0
+    sim = Simulation(cfg)
+    n = len(sim.state.pos)
+    compile_s = sim.compile()
+    ke0 = sim.kinetic_energy()
+    sim.advance(args.warmup)
+    st = sim.state
+    coord0 = 2 * st.sim_i[I_NCONTACTS] / n
+    rebuilds0 = st.sim_i[I_NREBUILDS]
+    t0 = time.perf_counter()
+    sim.advance(args.steps)
+    wall = time.perf_counter() - t0
+    rate = n * args.steps / wall
+    print(f"bed: {n} disks, {args.tiles} tiles, periodic in x; dt {sim.dt:g} s")
+    print(f"config validation: {t_cfg:.2f} s")
+    print(f"kernel {'load (cache hit)' if sim.compile_cached else 'compile (cold)'}: "
+          f"{compile_s:.2f} s  [{sim.selection.describe()}]")
+    print(f"timed: {args.steps} steps after {args.warmup} warm-up steps in {wall:.3f} s")
+    print(f"throughput: {rate:.3e} particle-steps/s ({wall / args.steps * 1e6:.1f} us/step)")
+    print(f"neighbour rebuilds during timing: {st.sim_i[I_NREBUILDS] - rebuilds0}")
+    print(f"state memory: {st.nbytes() / n:.0f} bytes per disk")
+    print(f"settled check: kinetic energy {ke0:.3e} J -> {sim.kinetic_energy():.3e} J; "
+          f"mean coordination {coord0:.3f} -> {2 * st.sim_i[I_NCONTACTS] / n:.3f}; "
+          f"floor contacts {st.sim_i[I_NWCONTACTS]}; max |v| "
+          f"{np.abs(st.vel).max():.3e} m/s")
+
+
+if __name__ == "__main__":
+    main()
