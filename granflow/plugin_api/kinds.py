@@ -5,7 +5,9 @@ model (its own parameter schema: units in ``json_schema_extra={"unit": ...}``, b
 pydantic constraints) and, for the kinds that run inside the cycle, module-level
 ``@njit`` functions with the fixed signatures below. The engine imports those functions by
 module and name into one generated kernel per combination, so they must be plain module-level
-numba dispatchers (``numba.njit(cache=True)`` recommended), never closures.
+numba dispatchers, never closures. Use ``@njit`` *without* ``cache=True``: the fused kernel is
+cached on disk under a hash of every plugin package's sources, whereas numba's own per-function
+cache does not notice edits to helpers in other files and would link stale machine code.
 
 Sign conventions (2D, SI units): the unit normal n points from particle j (or the wall) to
 particle i; the overlap is ``delta = R_i + R_j - |r_i - r_j|`` (m) and ``ddelta = d(delta)/dt``
