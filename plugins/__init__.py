@@ -7,9 +7,12 @@ from granflow.plugin_api import hookimpl
 
 @hookimpl
 def granflow_contact_models():
+    from granflow_plugins.contact.hertz import Hertz
     from granflow_plugins.contact.hooke import Hooke
+    from granflow_plugins.contact.hysteretic import Hysteretic
+    from granflow_plugins.contact.luding import Luding
 
-    return [Hooke]
+    return [Hooke, Hertz, Hysteretic, Luding]
 
 
 @hookimpl

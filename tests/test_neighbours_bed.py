@@ -101,3 +101,23 @@ def test_settling_bed_never_gains_energy():
     assert err / sc < 1e-3
     # and the bed came to rest
     assert col["kinetic"][-1] < 1e-3 * scale
+
+
+def test_results_independent_of_thread_count():
+    """Fixed work chunks and a fixed summation order: 1 and 2 threads give identical bits."""
+    import numba
+
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("needs 2 numba threads")
+    runs = []
+    for threads in (1, 2):
+        raw = bed_config(n=300, duration=0.05)
+        raw["threads"] = threads
+        raw["diagnostics"] = []
+        sim = Simulation(build(raw))
+        sim.run()
+        st = sim.state
+        runs.append((st.pos.copy(), st.vel.copy(), st.omg.copy(),
+                     st.pairs["hist"][: st.sim_i[I_NPAIRS]].copy()))
+    for a, b in zip(*runs, strict=True):
+        assert np.array_equal(a, b)

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import h5py
 import matplotlib
+import matplotlib.ticker
 import numpy as np
 
 matplotlib.use("Agg")
@@ -169,7 +170,8 @@ def energy() -> dict:
         ax.loglog([r["dt"] for r in sel], [r["drift"] for r in sel], "o-", color=c, mfc="none", label=lab)
     ref = [r for r in rows if not r["oblique"]]
     x = np.array([ref[0]["dt"], ref[-1]["dt"]])
-    ax.loglog(x, ref[0]["drift"] * 1.5 * (x / x[0]) ** 2, "k--", lw=0.8, label="slope 2")
+    ax.loglog(x, ref[-1]["drift"] * 1.5 * (x / x[1]) ** 2, "k--", lw=0.8, label="slope 2")
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.set(xlabel="dt (s)", ylabel="max |balance - balance_0| / largest term",
            title="energy-balance drift over one collision")
     ax.grid(alpha=0.3, which="both")
@@ -232,9 +234,14 @@ def case1() -> dict:
     e = [r["expected"] for r in rows]
     ax.plot([0, max(e) * 1.05], [0, max(e) * 1.05], "k-", lw=0.8, label="E_f = min(mu_p, mu_w) m g slip")
     ax.plot(e, [r["got"] for r in rows], "o", mfc="none", ms=8, label="engine (energy.slip)")
+    labels: dict[float, list[str]] = {}
+    for r in rows:  # pairs with the same min(mu_p, mu_w) share one point
+        labels.setdefault(round(r["expected"], 9), []).append(f"({r['mu_p']}, {r['mu_w']})")
     for r in rows:
-        ax.annotate(f"({r['mu_p']}, {r['mu_w']})", (r["expected"], r["got"]), fontsize=7,
-                    xytext=(4, -10), textcoords="offset points")
+        text = ", ".join(labels.pop(round(r["expected"], 9), []))
+        if text:
+            ax.annotate(text, (r["expected"], r["got"]), fontsize=7, xytext=(4, -10),
+                        textcoords="offset points")
     ax.set(xlabel="min(mu_p, mu_w) m g slip (J)", ylabel="friction work (J)",
            title="thesis case 1: dragged ball, labels (mu_p, mu_w)")
     ax.grid(alpha=0.3)

@@ -14,6 +14,7 @@ def add_parser(sub) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a config value, e.g. --set damping.0.beta_n=0.3 (repeatable)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--threads", type=int, help="kernel threads (default: config, else all cores)")
     p.set_defaults(func=main)
 
 
@@ -21,7 +22,10 @@ def main(args) -> int:
     from granflow.experiment import run_experiment
 
     try:
-        cfg = load_config(args.config, args.overrides)
+        overrides = list(args.overrides)
+        if args.threads is not None:
+            overrides.append(f"threads={args.threads}")
+        cfg = load_config(args.config, overrides)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

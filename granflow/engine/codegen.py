@@ -82,7 +82,8 @@ def render(sel: Selection) -> str:
         return textwrap.indent("\n".join(lines) or "pass", indent)
     return kernel_template.TEMPLATE.format(
         description=sel.describe(), imports="\n".join(imports), energy=sel.energy,
-        events=sel.events, dashpot_calls=block(dash), particle_damping_calls=block(pdamp),
+        events=sel.events, parallel=not sel.events, loop="range" if sel.events else "prange",
+        dashpot_calls=block(dash), particle_damping_calls=block(pdamp),
         driver_calls=block(drivers))
 
 
@@ -101,8 +102,7 @@ def cache_key(sel: Selection, source: str) -> str:
     h = hashlib.sha256()
     h.update(source.encode())
     h.update(f"numba {numba.__version__} python {sys.version}".encode())
-    gf = Path(__file__).resolve().parent.parent
-    files = [p for d in _ENGINE_DIRS for p in sorted((gf / d).rglob("*.py"))]
+    files = _engine_files()
     modules = {sel.contact_model.__module__}
     modules.update(c.__module__ for c in sel.dashpots + sel.particle_dampings + sel.wall_drivers)
     for m in sorted(modules):
@@ -113,8 +113,36 @@ def cache_key(sel: Selection, source: str) -> str:
     return h.hexdigest()[:20]
 
 
+def _engine_files() -> list[Path]:
+    gf = Path(__file__).resolve().parent.parent
+    return [p for d in _ENGINE_DIRS for p in sorted((gf / d).rglob("*.py"))]
+
+
+def sanitise_engine_cache() -> None:
+    """The engine's big fixed functions (neighbour rebuild, CSR index, energy pass) use
+    numba's own cache, which only notices edits to their own file. When any engine file has
+    changed since the last kernel build, their cache entries are flushed, so no stale machine
+    code survives an edit of a helper module (layout constants, geometry)."""
+    h = hashlib.sha256()
+    for p in _engine_files():
+        h.update(p.name.encode())
+        h.update(p.read_bytes())
+    digest = h.hexdigest()
+    from granflow.engine import energy, neighbours
+
+    cached = (neighbours.rebuild, neighbours.build_csr, energy.energy_pass)
+    stamp = Path(cached[0]._cache.cache_path) / "granflow-engine-sources.sha256"
+    if stamp.exists() and stamp.read_text() == digest:
+        return
+    for fn in cached:
+        fn._cache.flush()
+    stamp.parent.mkdir(parents=True, exist_ok=True)
+    stamp.write_text(digest)
+
+
 def kernel_module(sel: Selection):
     """Import (rendering if needed) the fused kernel module for a selection."""
+    sanitise_engine_cache()
     source = render(sel)
     name = f"granflow_fused_{cache_key(sel, source)}"
     if name in sys.modules:

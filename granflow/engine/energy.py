@@ -38,7 +38,7 @@ from granflow.engine.layout import (
 )
 
 
-@njit
+@njit(cache=True)
 def energy_pass(vel, omg, vel_old, omg_old, frc, trq, fdamp, rad, mass, inertia, fix,
                 p_i, p_j, p_act, p_cf, p_nrm, q_i, q_w, q_act, q_cf, q_nrm, wvel, wvel_old,
                 sim_f, sim_i, en_acc, en_last, en_state):

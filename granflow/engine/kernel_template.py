@@ -4,6 +4,14 @@ The cycle follows PFC (thesis Appendix 6): at time t_n, forces from positions x(
 half-step velocities v(n-1/2); then v(n+1/2) = v(n-1/2) + a(n) dt and x(n+1) = x(n) + v(n+1/2) dt
 (likewise spins); walls move with their prescribed velocity at t_n + dt/2.
 Placeholders in braces are filled by codegen.render(); everything else is fixed.
+
+Parallel layout (deterministic for any thread count): the work is cut into NCHUNK fixed
+chunks. Pass 1 computes each ball-ball contact's force into its own row of ``pf`` (no
+scatter). Pass 2, per particle, gathers its contacts' forces in pair order (the same order a
+serial scatter would add them, so results are bit-identical to it and to any thread count),
+evaluates its wall contacts and integrates it. Chunk partial sums (elastic energy, counts,
+displacement) are combined in chunk order. With contact events recorded, both passes run
+serially (events go to one buffer in order).
 """
 
 TEMPLATE = '''\
@@ -12,20 +20,22 @@ TEMPLATE = '''\
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from granflow.engine import events as _ev
 from granflow.engine.energy import energy_pass as _energy_pass
 from granflow.engine.geometry import closest_on_segment as _closest
 from granflow.engine.layout import *  # noqa: F403
+from granflow.engine.neighbours import build_csr as _csr
 from granflow.engine.neighbours import rebuild as _rebuild
 {imports}
 
 ENERGY = {energy}
 EVENTS = {events}
+NCHUNK = 256
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def contact_forces(delta, ddelta, vt, r_eff, m_eff, c, h, mu, dt, dpc):
     """Normal law, dashpots, tangential law: (fn, fn_damp, ft, ft_damp, energy, slip)."""
     fn, kn, ks, fn_fric, u_n = cm_normal(delta, ddelta, r_eff, m_eff, c, h)
@@ -36,14 +46,14 @@ def contact_forces(delta, ddelta, vt, r_eff, m_eff, c, h, mu, dt, dpc):
     return fn, fn_d, ft, ft_d, u_n + u_t, slip
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def particle_damping(f, v, pdc):
     fd = 0.0
 {particle_damping_calls}
     return fd
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def wall_velocity(kind, row, t, drvc):
     vx = 0.0
     vy = 0.0
@@ -51,63 +61,17 @@ def wall_velocity(kind, row, t, drvc):
     return vx, vy
 
 
-@njit(cache=True)
-def run_chunk(n_steps, pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix,
-              pos_ref, vel_old, omg_old, fdamp,
-              wa, wb, wvel, wvel_old, wbase, wmat, wact, wdrv_kind, wdrv_row, wt_remove, wdisp,
-              p_i, p_j, p_sh, p_act, p_hist, p_t0, p_tf, p_cf, p_nrm,
-              s_i, s_j, s_sh, s_act, s_hist, s_t0, s_tf, s_cf, s_nrm,
-              q_i, q_w, q_act, q_hist, q_t0, q_tf, q_cf, q_nrm,
-              r_i, r_w, r_act, r_hist, r_t0, r_tf, r_cf, r_nrm,
-              cell_head, cell_next, hist_init,
-              cm_c, cm_wc, mu_t, mu_wt, rng_t, rng_wt, dpc, pdc, drvc,
-              ev, sim_f, sim_i, en_acc, en_last, en_state):
-    """Advance n_steps; stops early (sim_i[I_STATUS] != 0) when a buffer needs attention."""
-    n = pos.shape[0]
-    nw = wa.shape[0]
+@njit(cache=True, error_model="numpy", parallel={parallel})
+def pair_forces(pos, vel, omg, rad, mass, mat, p_i, p_j, p_sh, p_act, p_hist, p_t0, p_tf, p_cf,
+                p_nrm, pf, hist_init, cm_c, mu_t, rng_t, dpc, ev, sim_f, sim_i, chunk):
+    """Pass 1: every ball-ball candidate pair's force into pf[k] = (fx, fy, ft) (on i)."""
+    npairs = sim_i[I_NPAIRS]
+    t = sim_f[F_T]
     dt = sim_f[F_DT]
-    gx = sim_f[F_GX]
-    gy = sim_f[F_GY]
-    skin = sim_f[F_SKIN]
-    sim_i[I_STATUS] = STATUS_DONE
-    for _step in range(n_steps):
-        t = sim_f[F_T]
-        # -- wall removal events (before anything sees the wall at time t)
-        for w in range(nw):
-            if wact[w] != 0 and t >= wt_remove[w]:
-                wact[w] = 0
-                for k in range(sim_i[I_NWPAIRS]):
-                    if q_w[k] == w and q_act[k]:
-                        if EVENTS:
-                            _ev.record(ev, sim_i, 1, 1, q_i[k], w, t, q_nrm[k, 0],
-                                       q_nrm[k, 1], vel[q_i[k], 0], vel[q_i[k], 1],
-                                       omg[q_i[k]], wvel[w, 0], wvel[w, 1], 0.0, q_tf[k],
-                                       q_t0[k], math.nan)
-                        q_act[k] = 0
-                        q_hist[k, :] = hist_init
-                        q_cf[k, :] = 0.0
-        if sim_i[I_REBUILD]:
-            if not _rebuild(pos, rad, pos_ref, wa, wb, wact, wdisp,
-                            p_i, p_j, p_sh, p_act, p_hist, p_t0, p_tf, p_cf, p_nrm,
-                            s_i, s_j, s_sh, s_act, s_hist, s_t0, s_tf, s_cf, s_nrm,
-                            q_i, q_w, q_act, q_hist, q_t0, q_tf, q_cf, q_nrm,
-                            r_i, r_w, r_act, r_hist, r_t0, r_tf, r_cf, r_nrm,
-                            cell_head, cell_next, hist_init, sim_f, sim_i):
-                return
-        if EVENTS and sim_i[I_NEVENTS] + sim_i[I_NPAIRS] + sim_i[I_NWPAIRS] > ev.shape[0]:
-            # at most one event per candidate pair and step: let Python drain (or grow) first
-            sim_i[I_STATUS] = STATUS_EVENTS_FULL
-            return
-        # -- body forces
-        for i in range(n):
-            frc[i, 0] = mass[i] * gx
-            frc[i, 1] = mass[i] * gy
-            trq[i] = 0.0
+    for c in {loop}(NCHUNK):
         strain = 0.0
-        slip_sum = 0.0
         n_act = 0
-        # -- ball-ball contacts
-        for k in range(sim_i[I_NPAIRS]):
+        for k in range(c * npairs // NCHUNK, (c + 1) * npairs // NCHUNK):
             i = p_i[k]
             j = p_j[k]
             dx = pos[i, 0] - pos[j, 0] - p_sh[k, 0]
@@ -118,6 +82,9 @@ def run_chunk(n_steps, pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix,
             rsum = rad[i] + rad[j]
             lim = rsum + rng_t[mi, mj]
             if d2 >= lim * lim or d2 == 0.0:
+                pf[k, 0] = 0.0
+                pf[k, 1] = 0.0
+                pf[k, 2] = 0.0
                 if p_act[k]:
                     if EVENTS:
                         _ev.record(ev, sim_i, 1, 0, i, j, t, p_nrm[k, 0], p_nrm[k, 1],
@@ -150,100 +117,133 @@ def run_chunk(n_steps, pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix,
             ftt = ft + ft_d
             if fnt > 0.0:
                 p_tf[k] = t
-            fx = fnt * nx - ftt * ny
-            fy = fnt * ny + ftt * nx
-            frc[i, 0] += fx
-            frc[i, 1] += fy
-            frc[j, 0] -= fx
-            frc[j, 1] -= fy
-            trq[i] -= rad[i] * ftt
-            trq[j] -= rad[j] * ftt
+            pf[k, 0] = fnt * nx - ftt * ny
+            pf[k, 1] = fnt * ny + ftt * nx
+            pf[k, 2] = ftt
             strain += u
-            slip_sum += slip
-            p_cf[k, CF_FN] = fn
-            p_cf[k, CF_FN_DAMP] = fn_d
-            p_cf[k, CF_FT] = ft
-            p_cf[k, CF_FT_DAMP] = ft_d
-            p_nrm[k, 0] = nx
-            p_nrm[k, 1] = ny
-        sim_i[I_NCONTACTS] = n_act
-        # -- ball-wall contacts
+            if ENERGY:
+                chunk[c, 3] += slip
+                p_cf[k, CF_FN] = fn
+                p_cf[k, CF_FN_DAMP] = fn_d
+                p_cf[k, CF_FT] = ft
+                p_cf[k, CF_FT_DAMP] = ft_d
+                p_nrm[k, 0] = nx
+                p_nrm[k, 1] = ny
+            elif EVENTS:
+                p_nrm[k, 0] = nx
+                p_nrm[k, 1] = ny
+        chunk[c, 0] = strain
+        chunk[c, 1] = n_act
+
+
+@njit(cache=True, error_model="numpy", parallel={parallel})
+def particle_pass(pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix, pos_ref, vel_old,
+                  omg_old, fdamp, wa, wb, wvel, wmat, wact, q_i, q_w, q_act, q_hist, q_t0, q_tf,
+                  q_cf, q_nrm, pf, istart, jstart, jlist, wstart, hist_init, cm_wc, mu_wt, rng_wt,
+                  dpc, pdc, ev, sim_f, sim_i, chunk):
+    """Pass 2, per particle: gather contact forces, wall contacts, then leapfrog."""
+    n = pos.shape[0]
+    t = sim_f[F_T]
+    dt = sim_f[F_DT]
+    gx = sim_f[F_GX]
+    gy = sim_f[F_GY]
+    for c in {loop}(NCHUNK):
+        strain = 0.0
         n_act = 0
-        for k in range(sim_i[I_NWPAIRS]):
-            i = q_i[k]
-            w = q_w[k]
-            cx, cy = _closest(pos[i, 0], pos[i, 1], wa[w, 0], wa[w, 1], wb[w, 0], wb[w, 1])
-            dx = pos[i, 0] - cx
-            dy = pos[i, 1] - cy
-            d2 = dx * dx + dy * dy
-            mi = mat[i]
-            mw = wmat[w]
-            lim = rad[i] + rng_wt[mi, mw]
-            if wact[w] == 0 or d2 >= lim * lim or d2 == 0.0:
-                if q_act[k]:
-                    if EVENTS:
-                        _ev.record(ev, sim_i, 1, 1, i, w, t, q_nrm[k, 0], q_nrm[k, 1],
-                                   vel[i, 0], vel[i, 1], omg[i], wvel[w, 0], wvel[w, 1], 0.0,
-                                   q_tf[k], q_t0[k], rad[i] - math.sqrt(d2))
-                    q_act[k] = 0
-                    q_hist[k, :] = hist_init
-                    q_cf[k, :] = 0.0
-                continue
-            dist = math.sqrt(d2)
-            nx = dx / dist
-            ny = dy / dist
-            if not q_act[k]:
-                q_act[k] = 1
-                q_t0[k] = t
-                q_tf[k] = t
-                if EVENTS:
-                    _ev.record(ev, sim_i, 0, 1, i, w, t, nx, ny, vel[i, 0], vel[i, 1], omg[i],
-                               wvel[w, 0], wvel[w, 1], 0.0, t, t, rad[i] - dist)
-            n_act += 1
-            dvx = vel[i, 0] - wvel[w, 0]
-            dvy = vel[i, 1] - wvel[w, 1]
-            vn = dvx * nx + dvy * ny
-            vt = -dvx * ny + dvy * nx - rad[i] * omg[i]
-            fn, fn_d, ft, ft_d, u, slip = contact_forces(
-                rad[i] - dist, -vn, vt, rad[i], mass[i], cm_wc[mi, mw], q_hist[k],
-                mu_wt[mi, mw], dt, dpc)
-            fnt = fn + fn_d
-            ftt = ft + ft_d
-            if fnt > 0.0:
-                q_tf[k] = t
-            frc[i, 0] += fnt * nx - ftt * ny
-            frc[i, 1] += fnt * ny + ftt * nx
-            trq[i] -= rad[i] * ftt
-            strain += u
-            slip_sum += slip
-            q_cf[k, CF_FN] = fn
-            q_cf[k, CF_FN_DAMP] = fn_d
-            q_cf[k, CF_FT] = ft
-            q_cf[k, CF_FT_DAMP] = ft_d
-            q_nrm[k, 0] = nx
-            q_nrm[k, 1] = ny
-        sim_i[I_NWCONTACTS] = n_act
-        sim_f[F_STRAIN] = strain
-        # -- law of motion (leapfrog) with particle damping and velocity constraints
         dmax2 = 0.0
-        for i in range(n):
+        for i in range(c * n // NCHUNK, (c + 1) * n // NCHUNK):
+            fx = mass[i] * gx
+            fy = mass[i] * gy
+            tq = 0.0
+            # contacts where i is the second particle come first in pair order
+            for a in range(jstart[i], jstart[i + 1]):
+                k = jlist[a]
+                fx -= pf[k, 0]
+                fy -= pf[k, 1]
+                tq -= rad[i] * pf[k, 2]
+            for k in range(istart[i], istart[i + 1]):
+                fx += pf[k, 0]
+                fy += pf[k, 1]
+                tq -= rad[i] * pf[k, 2]
+            # -- ball-wall contacts of particle i
+            for k in range(wstart[i], wstart[i + 1]):
+                w = q_w[k]
+                cx, cy = _closest(pos[i, 0], pos[i, 1], wa[w, 0], wa[w, 1], wb[w, 0], wb[w, 1])
+                dx = pos[i, 0] - cx
+                dy = pos[i, 1] - cy
+                d2 = dx * dx + dy * dy
+                mi = mat[i]
+                mw = wmat[w]
+                lim = rad[i] + rng_wt[mi, mw]
+                if wact[w] == 0 or d2 >= lim * lim or d2 == 0.0:
+                    if q_act[k]:
+                        if EVENTS:
+                            _ev.record(ev, sim_i, 1, 1, i, w, t, q_nrm[k, 0], q_nrm[k, 1],
+                                       vel[i, 0], vel[i, 1], omg[i], wvel[w, 0], wvel[w, 1], 0.0,
+                                       q_tf[k], q_t0[k], rad[i] - math.sqrt(d2))
+                        q_act[k] = 0
+                        q_hist[k, :] = hist_init
+                        q_cf[k, :] = 0.0
+                    continue
+                dist = math.sqrt(d2)
+                nx = dx / dist
+                ny = dy / dist
+                if not q_act[k]:
+                    q_act[k] = 1
+                    q_t0[k] = t
+                    q_tf[k] = t
+                    if EVENTS:
+                        _ev.record(ev, sim_i, 0, 1, i, w, t, nx, ny, vel[i, 0], vel[i, 1],
+                                   omg[i], wvel[w, 0], wvel[w, 1], 0.0, t, t, rad[i] - dist)
+                n_act += 1
+                dvx = vel[i, 0] - wvel[w, 0]
+                dvy = vel[i, 1] - wvel[w, 1]
+                vn = dvx * nx + dvy * ny
+                vt = -dvx * ny + dvy * nx - rad[i] * omg[i]
+                fn, fn_d, ft, ft_d, u, slip = contact_forces(
+                    rad[i] - dist, -vn, vt, rad[i], mass[i], cm_wc[mi, mw], q_hist[k],
+                    mu_wt[mi, mw], dt, dpc)
+                fnt = fn + fn_d
+                ftt = ft + ft_d
+                if fnt > 0.0:
+                    q_tf[k] = t
+                fx += fnt * nx - ftt * ny
+                fy += fnt * ny + ftt * nx
+                tq -= rad[i] * ftt
+                strain += u
+                if ENERGY:
+                    chunk[c, 3] += slip
+                    q_cf[k, CF_FN] = fn
+                    q_cf[k, CF_FN_DAMP] = fn_d
+                    q_cf[k, CF_FT] = ft
+                    q_cf[k, CF_FT_DAMP] = ft_d
+                q_nrm[k, 0] = nx
+                q_nrm[k, 1] = ny
+            frc[i, 0] = fx
+            frc[i, 1] = fy
+            trq[i] = tq
+            # -- law of motion (leapfrog) with particle damping and velocity constraints
             f = fix[i]
             if ENERGY:
                 vel_old[i, 0] = vel[i, 0]
                 vel_old[i, 1] = vel[i, 1]
                 omg_old[i] = omg[i]
-            for c in range(2):
-                fc = frc[i, c]
-                fd = 0.0
-                if not (f & (FIX_VX if c == 0 else FIX_VY)):
-                    fd = particle_damping(fc, vel[i, c], pdc)
-                    vel[i, c] += (fc + fd) / mass[i] * dt
-                if ENERGY:
-                    fdamp[i, c] = fd
+            fd = 0.0
+            if not (f & FIX_VX):
+                fd = particle_damping(fx, vel[i, 0], pdc)
+                vel[i, 0] += (fx + fd) / mass[i] * dt
+            if ENERGY:
+                fdamp[i, 0] = fd
+            fd = 0.0
+            if not (f & FIX_VY):
+                fd = particle_damping(fy, vel[i, 1], pdc)
+                vel[i, 1] += (fy + fd) / mass[i] * dt
+            if ENERGY:
+                fdamp[i, 1] = fd
             md = 0.0
             if not (f & FIX_SPIN):
-                md = particle_damping(trq[i], omg[i], pdc)
-                omg[i] += (trq[i] + md) / inertia[i] * dt
+                md = particle_damping(tq, omg[i], pdc)
+                omg[i] += (tq + md) / inertia[i] * dt
             if ENERGY:
                 fdamp[i, 2] = md
             pos[i, 0] += vel[i, 0] * dt
@@ -253,7 +253,81 @@ def run_chunk(n_steps, pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix,
             e2 = ex * ex + ey * ey
             if e2 > dmax2:
                 dmax2 = e2
-        # -- walls: prescribed velocity at t + dt/2, removal events
+        chunk[c, 0] += strain
+        chunk[c, 2] = dmax2
+        chunk[c, 4] = n_act
+
+
+@njit(cache=True, error_model="numpy")
+def run_chunk(n_steps, pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix,
+              pos_ref, vel_old, omg_old, fdamp,
+              wa, wb, wvel, wvel_old, wbase, wmat, wact, wdrv_kind, wdrv_row, wt_remove, wdisp,
+              p_i, p_j, p_sh, p_act, p_hist, p_t0, p_tf, p_cf, p_nrm,
+              s_i, s_j, s_sh, s_act, s_hist, s_t0, s_tf, s_cf, s_nrm,
+              q_i, q_w, q_act, q_hist, q_t0, q_tf, q_cf, q_nrm,
+              r_i, r_w, r_act, r_hist, r_t0, r_tf, r_cf, r_nrm,
+              cell_head, cell_next, hist_init, pf, istart, jstart, jlist, wstart,
+              cm_c, cm_wc, mu_t, mu_wt, rng_t, rng_wt, dpc, pdc, drvc,
+              ev, sim_f, sim_i, en_acc, en_last, en_state):
+    """Advance n_steps; stops early (sim_i[I_STATUS] != 0) when a buffer needs attention."""
+    nw = wa.shape[0]
+    dt = sim_f[F_DT]
+    skin = sim_f[F_SKIN]
+    chunk = np.zeros((NCHUNK, 5))  # strain, contacts, max displacement^2, slip, wall contacts
+    sim_i[I_STATUS] = STATUS_DONE
+    for _step in range(n_steps):
+        t = sim_f[F_T]
+        # -- wall removal events (before anything sees the wall at time t)
+        for w in range(nw):
+            if wact[w] != 0 and t >= wt_remove[w]:
+                wact[w] = 0
+                for k in range(sim_i[I_NWPAIRS]):
+                    if q_w[k] == w and q_act[k]:
+                        if EVENTS:
+                            _ev.record(ev, sim_i, 1, 1, q_i[k], w, t, q_nrm[k, 0],
+                                       q_nrm[k, 1], vel[q_i[k], 0], vel[q_i[k], 1],
+                                       omg[q_i[k]], wvel[w, 0], wvel[w, 1], 0.0, q_tf[k],
+                                       q_t0[k], math.nan)
+                        q_act[k] = 0
+                        q_hist[k, :] = hist_init
+                        q_cf[k, :] = 0.0
+        if sim_i[I_REBUILD]:
+            if not _rebuild(pos, rad, pos_ref, wa, wb, wact, wdisp,
+                            p_i, p_j, p_sh, p_act, p_hist, p_t0, p_tf, p_cf, p_nrm,
+                            s_i, s_j, s_sh, s_act, s_hist, s_t0, s_tf, s_cf, s_nrm,
+                            q_i, q_w, q_act, q_hist, q_t0, q_tf, q_cf, q_nrm,
+                            r_i, r_w, r_act, r_hist, r_t0, r_tf, r_cf, r_nrm,
+                            cell_head, cell_next, hist_init, sim_f, sim_i):
+                return
+            _csr(pos.shape[0], p_i, p_j, sim_i[I_NPAIRS], q_i, sim_i[I_NWPAIRS],
+                 istart, jstart, jlist, wstart)
+        if EVENTS and sim_i[I_NEVENTS] + sim_i[I_NPAIRS] + sim_i[I_NWPAIRS] > ev.shape[0]:
+            # at most one event per candidate pair and step: let Python drain (or grow) first
+            sim_i[I_STATUS] = STATUS_EVENTS_FULL
+            return
+        chunk[:, :] = 0.0
+        pair_forces(pos, vel, omg, rad, mass, mat, p_i, p_j, p_sh, p_act, p_hist, p_t0, p_tf,
+                    p_cf, p_nrm, pf, hist_init, cm_c, mu_t, rng_t, dpc, ev, sim_f, sim_i, chunk)
+        particle_pass(pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix, pos_ref, vel_old,
+                      omg_old, fdamp, wa, wb, wvel, wmat, wact, q_i, q_w, q_act, q_hist, q_t0,
+                      q_tf, q_cf, q_nrm, pf, istart, jstart, jlist, wstart, hist_init, cm_wc,
+                      mu_wt, rng_wt, dpc, pdc, ev, sim_f, sim_i, chunk)
+        strain = 0.0
+        slip = 0.0
+        n_contacts = 0.0
+        n_wcontacts = 0.0
+        dmax2 = 0.0
+        for c in range(NCHUNK):
+            strain += chunk[c, 0]
+            n_contacts += chunk[c, 1]
+            slip += chunk[c, 3]
+            n_wcontacts += chunk[c, 4]
+            if chunk[c, 2] > dmax2:
+                dmax2 = chunk[c, 2]
+        sim_f[F_STRAIN] = strain
+        sim_i[I_NCONTACTS] = int(n_contacts)
+        sim_i[I_NWCONTACTS] = int(n_wcontacts)
+        # -- walls: prescribed velocity at t + dt/2
         t_half = t + 0.5 * dt
         wmax = 0.0
         for w in range(nw):
@@ -278,7 +352,7 @@ def run_chunk(n_steps, pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix,
             _energy_pass(vel, omg, vel_old, omg_old, frc, trq, fdamp, rad, mass, inertia, fix,
                          p_i, p_j, p_act, p_cf, p_nrm, q_i, q_w, q_act, q_cf, q_nrm, wvel,
                          wvel_old, sim_f, sim_i, en_acc, en_last, en_state)
-            en_acc[E_SLIP] += slip_sum
+            en_acc[E_SLIP] += slip
         sim_f[F_T] = t + dt
         sim_i[I_STEP] += 1
         dmax = math.sqrt(dmax2)

@@ -250,7 +250,7 @@ def _copy_back(n, s_i, s_j, s_act, s_hist, s_t0, s_tf, s_cf, s_nrm,
         nrm[k, :] = s_nrm[k, :]
 
 
-@njit
+@njit(cache=True)  # engine-only dependencies: see codegen.sanitise_engine_cache
 def rebuild(pos, rad, pos_ref, wa, wb, wact, wdisp,
             p_i, p_j, p_sh, p_act, p_hist, p_t0, p_tf, p_cf, p_nrm,
             s_i, s_j, s_sh, s_act, s_hist, s_t0, s_tf, s_cf, s_nrm,
@@ -284,3 +284,27 @@ def rebuild(pos, rad, pos_ref, wa, wb, wact, wdisp,
     pos_ref[:, :] = pos
     wdisp[:] = 0.0
     return True
+
+
+@njit(cache=True)
+def build_csr(n, p_i, p_j, n_pairs, q_i, n_wpairs, istart, jstart, jlist, wstart):
+    """Per-particle index of the sorted contact lists, for the parallel force gather:
+    pairs istart[i]..istart[i+1] have i first; jlist[jstart[i]..jstart[i+1]] lists (in pair
+    order) the pairs with i second; wall pairs wstart[i]..wstart[i+1] belong to i."""
+    istart[:] = 0
+    jstart[:] = 0
+    wstart[:] = 0
+    for k in range(n_pairs):
+        istart[p_i[k] + 1] += 1
+        jstart[p_j[k] + 1] += 1
+    for k in range(n_wpairs):
+        wstart[q_i[k] + 1] += 1
+    for i in range(n):
+        istart[i + 1] += istart[i]
+        jstart[i + 1] += jstart[i]
+        wstart[i + 1] += wstart[i]
+    fill = jstart[:n].copy()
+    for k in range(n_pairs):
+        j = p_j[k]
+        jlist[fill[j]] = k
+        fill[j] += 1

@@ -10,6 +10,7 @@ import math
 import time
 from collections.abc import Callable
 
+import numba
 import numpy as np
 
 from granflow.engine import codegen
@@ -108,6 +109,7 @@ class Simulation:
         integ = cfg.integration
         self.n_steps = integ.steps if integ.steps is not None else max(1, round(integ.duration / self.dt))
         self._init_scalars()
+        self.threads = self._thread_count(cfg.threads)
         self.kernel = None
         self.compile_seconds: float | None = None
         self.compile_cached = False
@@ -224,6 +226,19 @@ class Simulation:
         i[I_REBUILD] = 1
         st.wvel[:] = st.wbase  # walls move with their velocity at t = -dt/2 .. dt/2
 
+    SERIAL_BELOW = 1000  # particles; fewer run on one thread (a parallel region costs ~5 us)
+
+    def _thread_count(self, wanted: int | None) -> int:
+        """Threads for the kernel: the config's, else all cores; one for small systems. The
+        results do not depend on it (fixed work chunks, fixed summation order)."""
+        available = numba.config.NUMBA_NUM_THREADS
+        if wanted is not None and wanted > available:
+            raise ValueError(f"threads: {wanted} requested, but numba has {available} "
+                             "(set NUMBA_NUM_THREADS to allow more)")
+        if wanted is None:
+            wanted = available if len(self.state.pos) >= self.SERIAL_BELOW else 1
+        return wanted
+
     # -- running ------------------------------------------------------------------------------
     @property
     def time(self) -> float:
@@ -247,6 +262,7 @@ class Simulation:
     def advance(self, n: int) -> None:
         """Run n steps, growing buffers and draining events as the kernel asks."""
         self.compile()
+        numba.set_num_threads(self.threads)
         st = self.state
         target = self.step + n
         t0 = time.perf_counter()

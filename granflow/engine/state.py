@@ -82,6 +82,11 @@ class EngineState:
         self.cell_head = np.zeros(max(64, 2 * n), np.int64)
         self.cell_next = np.zeros(n, np.int64)
         self.hist_init = np.zeros(history_width)
+        self.pf = np.zeros((cap, 3))  # per-pair force on i (fx, fy) and tangential force
+        self.istart = np.zeros(n + 1, np.int64)
+        self.jstart = np.zeros(n + 1, np.int64)
+        self.jlist = np.zeros(cap, np.int64)
+        self.wstart = np.zeros(n + 1, np.int64)
         self.events = np.zeros((max(256, 2 * cap), N_EV))
         self.sim_f = np.zeros(N_SIM_F)
         self.sim_i = np.zeros(N_SIM_I, np.int64)
@@ -94,6 +99,8 @@ class EngineState:
         cap = max(int(needed * 1.3) + 16, int(len(self.pairs["i"]) * 1.5))
         self.pairs = _grown(self.pairs, cap)
         self.spairs = _grown(self.spairs, cap)
+        self.pf = np.zeros((cap, 3))
+        self.jlist = np.zeros(cap, np.int64)
 
     def grow_wall_pairs(self, needed: int) -> None:
         cap = max(int(needed * 1.3) + 16, int(len(self.wpairs["i"]) * 1.5))
@@ -116,6 +123,7 @@ class EngineState:
             *(p[k] for k in PAIR_FIELDS), *(s[k] for k in PAIR_FIELDS),
             *(q[k] for k in WPAIR_FIELDS), *(r[k] for k in WPAIR_FIELDS),
             self.cell_head, self.cell_next, self.hist_init,
+            self.pf, self.istart, self.jstart, self.jlist, self.wstart,
             *tables,
             self.events, self.sim_f, self.sim_i, self.en_acc, self.en_last, self.en_state,
         )

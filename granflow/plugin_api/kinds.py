@@ -30,6 +30,24 @@ class PluginParams(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+class Conformance:
+    """Optional declarations read by the conformance suite (``granflow.testing``), shared by
+    all plugin kinds. Nothing here is used by the engine.
+
+    ``examples``: parameter sets the suite runs the plugin with, each a dict. Contact models:
+    ``{"params": {...model-wide options...}, "materials": [{...MaterialParams...}, {...}]}``
+    (two different materials make the label-swap checks meaningful) and optionally
+    ``"radius"`` (m), ``"density"`` (kg/m^3), ``"speed"`` (m/s), ``"friction"`` to set the
+    scale of the test collisions; the other kinds: ``{"params": {...}}``. Without examples the
+    suite derives one from the schema (defaults, then typical values by unit).
+    ``conformance_xfail``: ``{check id: reason}`` for checks the plugin knowingly fails; they
+    are reported as expected failures (and flagged when they unexpectedly pass).
+    """
+
+    examples: ClassVar[tuple[dict, ...]] = ()
+    conformance_xfail: ClassVar[dict[str, str]] = {}
+
+
 class ContactModelParams(PluginParams):
     """Model-wide options shared by all contact models (the per-material values live in
     ``materials`` and are checked against the model's ``MaterialParams``)."""
@@ -58,7 +76,7 @@ class HistoryField:
     kind: Literal["scalar", "tangential"] = "scalar"
 
 
-class ContactModel:
+class ContactModel(Conformance):
     """A contact law: normal force, tangential force and their stiffnesses.
 
     Required njit functions (module level, attributes of the class):
@@ -111,8 +129,20 @@ class ContactModel:
         pre-run table of expected restitution and contact time)."""
         return None
 
+    @classmethod
+    def analytic_collision(cls, coeff: np.ndarray, m_eff: float, r_eff: float,
+                           speed: float) -> dict[str, float] | None:
+        """Declared analytic properties of a head-on, frictionless collision under this law
+        alone (no damping) at approach speed ``speed`` (m/s), for reduced mass ``m_eff`` (kg)
+        and effective radius ``r_eff`` (m): any of ``"e_n"`` (normal restitution, velocities
+        taken outside the interaction range), ``"t_c"`` (time with overlap > 0, s),
+        ``"delta_max"`` (largest overlap, m), and ``"rtol"`` (tolerance, default 0.01).
+        None: nothing declared (the conformance suite then derives e_n, t_c and delta_max for
+        elastic linear laws from ``linear_stiffness``)."""
+        return None
 
-class DampingScheme:
+
+class DampingScheme(Conformance):
     """Energy dissipation. ``scope`` is "contact" (a dashpot, evaluated per contact after the
     normal force) or "particle" (a body damping on each particle's resultant force).
 
@@ -142,7 +172,7 @@ class DampingScheme:
         return None
 
 
-class WallDriver:
+class WallDriver(Conformance):
     """Prescribed wall motion: ``velocity(t, c) -> (vx, vy)`` (m/s) at time t (s).
 
     ``Params`` must have a ``walls`` field: the wall ids (or groups) the driver moves.
@@ -157,8 +187,21 @@ class WallDriver:
     def pack(cls, params) -> np.ndarray:
         raise NotImplementedError
 
+    @classmethod
+    def displacement(cls, params, t: float) -> tuple[float, float] | None:
+        """Optional declared formula: the wall's displacement (m) at time t (s) from its
+        position at t = 0, i.e. the integral of ``velocity`` (checked by the conformance suite
+        against the velocity and against a run). None: not declared."""
+        return None
 
-class Diagnostic:
+    @classmethod
+    def velocity_jumps(cls, params) -> tuple[float, ...] | None:
+        """Optional: the times (s) at which the velocity may jump; everywhere else it claims
+        to be continuous (checked by the conformance suite). None: no claim made."""
+        return None
+
+
+class Diagnostic(Conformance):
     """An observer, called at Python level between kernel chunks (never inside the cycle).
 
     ``requires`` lists engine capabilities compiled into the kernel for it: "energy" (energy

@@ -41,6 +41,7 @@ class LocalDamping(DampingScheme):
     Params = LocalParams
     scope = "particle"
     damp = damp
+    examples = ({"params": {"alpha": 0.3}},)
 
     @classmethod
     def pack(cls, params: LocalParams):

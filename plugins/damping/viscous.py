@@ -47,6 +47,8 @@ class ViscousDamping(DampingScheme):
     Params = ViscousParams
     scope = "contact"
     dashpot = dashpot
+    examples = ({"params": {"beta_n": 0.3, "beta_s": 0.2}},
+                {"params": {"beta_n": 0.7, "beta_s": 0.0, "notension": True}})
 
     @classmethod
     def pack(cls, params: ViscousParams):

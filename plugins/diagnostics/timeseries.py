@@ -48,6 +48,8 @@ class TimeSeries(Diagnostic):
 
     name = "timeseries"
     Params = TimeSeriesParams
+    examples = ({"params": {"every_steps": 7,
+                            "quantities": ["kinetic_energy", "contacts", "particle.0.x"]}},)
 
     def __init__(self, params, sim):
         super().__init__(params, sim)

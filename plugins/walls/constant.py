@@ -42,6 +42,19 @@ class ConstantVelocity(WallDriver):
     Params = ConstantParams
     velocity = velocity
 
+    examples = ({"params": {"velocity": [0.1, -0.05], "start": 0.01, "stop": 0.03}},
+                {"params": {"velocity": [0.0, 0.2]}})
+
+    @classmethod
+    def displacement(cls, p: ConstantParams, t: float):
+        stop = math.inf if p.stop is None else p.stop
+        s = min(max(t, p.start), stop) - p.start
+        return p.velocity[0] * s, p.velocity[1] * s
+
+    @classmethod
+    def velocity_jumps(cls, p: ConstantParams):
+        return (p.start,) if p.stop is None else (p.start, p.stop)
+
     @classmethod
     def pack(cls, p: ConstantParams):
         return np.array([p.velocity[0], p.velocity[1], p.start,

@@ -73,6 +73,23 @@ class Sinusoidal(WallDriver):
     Params = SinusoidalParams
     velocity = velocity
 
+    examples = ({"params": {"frequency": 50.0, "x_peak": 1e-4, "direction": [0.3, 1.0],
+                            "start": 0.005, "stop": 0.035}},
+                {"params": {"frequency": 20.0, "v_peak": 0.05, "phase": 1.0}})
+
+    @classmethod
+    def displacement(cls, p: SinusoidalParams, t: float):
+        stop = math.inf if p.stop is None else p.stop
+        s = min(max(t, p.start), stop) - p.start
+        w = p.omega
+        x = p.peak_velocity / w * (math.sin(w * s + p.phase) - math.sin(p.phase))
+        norm = math.hypot(*p.direction)
+        return x * p.direction[0] / norm, x * p.direction[1] / norm
+
+    @classmethod
+    def velocity_jumps(cls, p: SinusoidalParams):
+        return (p.start,) if p.stop is None else (p.start, p.stop)
+
     @classmethod
     def pack(cls, p: SinusoidalParams):
         norm = math.hypot(*p.direction)

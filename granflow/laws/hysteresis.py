@@ -1,0 +1,46 @@
+"""Energy bookkeeping for normal laws that dissipate without a dashpot (hysteretic, plastic).
+
+The engine's energy balance (granflow/engine/energy.py) knows the strain energy a contact model
+reports and the dissipation of slip, dashpots and local damping. A hysteretic normal law loses
+energy on its loading branch, and the plugin contract has no channel for that loss. The models
+built on this helper therefore book it themselves, per step, as
+
+    D_n = 1/2 (f_{n-1} + f_n) (delta_n - delta_{n-1}) - (U_n - U_{n-1})
+
+(trapezoidal work of the normal force minus the change of the reported strain energy U), and
+hand it to the engine through the ``slip`` return value of their tangential law (see
+``take``). The trapezoid matches the engine's time-centred work accounting, so the balance
+closes to second order in dt on every smooth branch, exactly as for a Hooke spring. A fresh
+contact (previous overlap 0, the history's initial value) starts from the force ``f_entry``
+the law has at delta = 0+.
+
+U is the energy the contact gives back when it is unloaded along its current elastic path to
+separation at delta = 0 (so U = 0 at separation; U may be negative where the path pulls).
+"""
+from __future__ import annotations
+
+from numba import njit
+
+
+@njit
+def book(delta, f, u, f_entry, h, col_prev_delta, col_prev_f, col_prev_u, col_diss):
+    """Store this step's dissipation (J) in ``h[col_diss]`` and remember (delta, f, u)."""
+    d_prev = h[col_prev_delta]
+    if d_prev == 0.0:
+        f_prev = f_entry
+        u_prev = 0.0
+    else:
+        f_prev = h[col_prev_f]
+        u_prev = h[col_prev_u]
+    h[col_diss] = 0.5 * (f_prev + f) * (delta - d_prev) - (u - u_prev)
+    h[col_prev_delta] = delta
+    h[col_prev_f] = f
+    h[col_prev_u] = u
+
+
+@njit
+def take(h, col_diss):
+    """The dissipation booked by ``book`` in this step (J); clears it."""
+    d = h[col_diss]
+    h[col_diss] = 0.0
+    return d

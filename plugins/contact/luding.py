@@ -1,0 +1,203 @@
+"""Luding's cohesive elasto-plastic adhesive contact (piecewise linear) with a Coulomb shear spring.
+
+Normal force (delta > 0; history delta_max), f_hys the hysteretic part:
+
+    loading (delta >= delta_max):      f_hys = k1 * delta                 (delta_max follows)
+    un-/reloading:                     f_hys = k2 * (delta - delta_0),
+                                       delta_0 = (1 - k1/k2) * delta_max
+    adhesive limit:                    f_hys >= -kc * delta  (reached at
+                                       delta_min = (k2 - k1)/(k2 + kc) * delta_max)
+    f_n = f_hys - f0                   (optional constant attraction f0 >= 0)
+
+Unloading past delta_min follows the adhesive branch -kc*delta; delta_max is then lowered to
+(k2 + kc)/(k2 - k1) * delta, so reloading from any point of that branch runs up a k2 line
+through it (Luding 2008). The contact breaks at delta = 0 (interaction range 0: the pull ends
+when the overlap does, as PHYSICS.md requires; with f0 > 0 the force jumps from -f0 to 0
+there). Pull-off force after a preload to delta_max: f_pull = kc * delta_min + f0.
+
+Optional overlap-dependent k2 (Luding 2008, Granular Matter 10:235, Eq. 4): with ``phi_f`` set,
+k2 grows from k1 to kp as delta_max approaches the plasticity depth
+delta_p = kp / (kp - k1) * phi_f * 2 a12 (a12 = R_i R_j/(R_i + R_j), ball-wall a12 = R_ball):
+
+    k2(delta_max) = k1 + (kp - k1) * delta_max / delta_p   (delta_max < delta_p),  kp beyond.
+
+The constant-k2 form of thesis Appendix 1 is ``phi_f`` unset. Tangential: incremental shear
+spring with the adhesion-aware Coulomb limit |f_s| <= mu * (f_n + kc*delta + f0), i.e. on the
+force above the adhesive limit, so adhesive contacts resist sliding. Contact stiffnesses are
+the particle values in series (as Hooke; equal particles: half). The stiffness handed to
+dashpots is k1 on the loading line and k2 otherwise.
+
+Energy: the strain energy is the work the contact gives back when unloaded along its path to
+separation (k2 line, adhesive branch, f0); the plastic and adhesive losses are booked per step
+(granflow.laws.hysteresis) and reported under ``slip`` (the plugin contract has no separate
+channel for normal-law dissipation). Units: N/m, N, m. Sources: thesis Appendix 1, Luding
+(2008) Granular Matter 10:235-246, PHYSICS.md.
+"""
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from numba import njit
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from granflow.laws.hysteresis import book, take
+from granflow.laws.mixing import series
+from granflow.laws.shear_spring import incremental_coulomb
+from granflow.plugin_api import ContactModel, ContactModelParams, HistoryField
+
+K1, K2, KC, KS, KP, PHI_F, F0, COULOMB_WITH_DASHPOT, DAMP_WHILE_SLIDING = range(9)
+H_FS, H_DMAX, H_DPREV, H_FPREV, H_UPREV, H_DISS = range(6)
+
+
+class LudingMaterial(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    k1: float = Field(gt=0, description="particle loading (plastic) stiffness",
+                      json_schema_extra={"unit": "N/m"})
+    k2: float = Field(gt=0, description="particle un-/reloading (elastic) stiffness, >= k1; "
+                      "with phi_f set: unused (k2 follows k1..kp)", json_schema_extra={"unit": "N/m"})
+    kc: float = Field(ge=0, description="particle adhesive (cohesion) stiffness",
+                      json_schema_extra={"unit": "N/m"})
+    ks: float = Field(ge=0, description="particle shear stiffness (0: no shear spring, no friction)",
+                      json_schema_extra={"unit": "N/m"})
+    kp: float | None = Field(None, gt=0, description="particle limit of k2 at full plasticity "
+                             "(used with phi_f; default k2)", json_schema_extra={"unit": "N/m"})
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if self.k2 < self.k1:
+            raise ValueError(f"k2 ({self.k2}) must be >= k1 ({self.k1})")
+        if self.kp is not None and self.kp < self.k1:
+            raise ValueError(f"kp ({self.kp}) must be >= k1 ({self.k1})")
+        return self
+
+
+class LudingParams(ContactModelParams):
+    kind: Literal["luding"] = "luding"
+    f0: float = Field(0.0, ge=0, description="constant attraction while in contact",
+                      json_schema_extra={"unit": "N"})
+    phi_f: float | None = Field(
+        None, gt=0, description="plasticity depth as a fraction of 2 a12: k2 grows from k1 to "
+        "kp until delta_max = kp/(kp - k1) phi_f 2 a12 (unset: constant k2)",
+        json_schema_extra={"unit": "1"})
+    coulomb_with_dashpot: bool = Field(
+        False, description="Coulomb limit also counts the dashpot normal force (PFC: spring only)")
+    shear_dashpot_while_sliding: bool = Field(
+        False, description="keep the shear dashpot active while sliding (PFC: off)")
+
+
+@njit
+def unloading_stiffness(dmax, r_eff, c):
+    """k2 for this delta_max (N/m): constant, or Luding's linear growth to kp."""
+    if c[PHI_F] <= 0.0:
+        return c[K2]
+    k1 = c[K1]
+    kp = c[KP]
+    if kp <= k1:
+        return k1
+    dp = kp / (kp - k1) * c[PHI_F] * 2.0 * r_eff
+    if dmax >= dp:
+        return kp
+    return k1 + (kp - k1) * dmax / dp
+
+
+@njit
+def adhesive_delta_max(delta, r_eff, c):
+    """delta_max whose k2 line meets the adhesive branch -kc*delta at this delta (m)."""
+    k1 = c[K1]
+    kc = c[KC]
+    if c[PHI_F] <= 0.0:
+        k2 = c[K2]
+        return (k2 + kc) * delta / (k2 - k1)
+    kp = c[KP]
+    dp = kp / (kp - k1) * c[PHI_F] * 2.0 * r_eff
+    x = (kp + kc) * delta / (kp - k1)
+    if x >= dp:
+        return x
+    a = (kp - k1) / dp  # k2(x) - k1 = a x:  a x^2 - a delta x - (k1 + kc) delta = 0
+    return 0.5 * (a * delta + math.sqrt(a * a * delta * delta + 4.0 * a * (k1 + kc) * delta)) / a
+
+
+@njit
+def normal_force(delta, ddelta, r_eff, m_eff, c, h):
+    k1 = c[K1]
+    kc = c[KC]
+    f0 = c[F0]
+    dmax = h[H_DMAX]
+    if delta >= dmax:
+        h[H_DMAX] = delta
+        fh = k1 * delta
+        kn = k1
+        k2 = unloading_stiffness(delta, r_eff, c)
+        d0 = (1.0 - k1 / k2) * delta
+        dmin = (k2 - k1) / (k2 + kc) * delta
+    else:
+        k2 = unloading_stiffness(dmax, r_eff, c)
+        d0 = (1.0 - k1 / k2) * dmax
+        fh = k2 * (delta - d0)
+        kn = k2
+        dmin = (k2 - k1) / (k2 + kc) * dmax
+        if fh < -kc * delta:
+            fh = -kc * delta
+            if k2 > k1:
+                dmax = adhesive_delta_max(delta, r_eff, c)
+                h[H_DMAX] = dmax
+                k2 = unloading_stiffness(dmax, r_eff, c)
+                kn = k2
+            dmin = delta
+    # energy given back along the unloading path to separation: k2 line down to delta_min,
+    # adhesive branch to 0, and the constant f0
+    if delta > dmin:
+        u = -0.5 * kc * dmin * dmin + 0.5 * k2 * ((delta - d0) ** 2 - (dmin - d0) ** 2)
+    else:
+        u = -0.5 * kc * delta * delta
+    f = fh - f0
+    u -= f0 * delta
+    book(delta, f, u, -f0, h, H_DPREV, H_FPREV, H_UPREV, H_DISS)
+    return f, kn, c[KS], fh + kc * delta, u
+
+
+@njit
+def tangential_force(vt, dt, ks, mu, fn_friction, fn_damp, ft_damp, c, h):
+    fn_limit = fn_friction + fn_damp if c[COULOMB_WITH_DASHPOT] != 0.0 else fn_friction
+    ft, ftd, u, slip = incremental_coulomb(vt, dt, ks, mu, fn_limit, ft_damp, h, H_FS,
+                                           c[DAMP_WHILE_SLIDING] != 0.0)
+    return ft, ftd, u, slip + take(h, H_DISS)
+
+
+_HISTORY = (
+    HistoryField("fs", "shear spring force along the tangent", "N", kind="tangential"),
+    HistoryField("delta_max", "largest overlap (lowered on the adhesive branch)", "m"),
+    HistoryField("delta_prev", "overlap at the previous step (energy bookkeeping)", "m"),
+    HistoryField("f_prev", "normal force at the previous step (energy bookkeeping)", "N"),
+    HistoryField("u_prev", "strain energy at the previous step (energy bookkeeping)", "J"),
+    HistoryField("dissipated", "normal-law dissipation of this step, consumed by the "
+                 "tangential law", "J"),
+)
+
+
+class Luding(ContactModel):
+    """Luding's elasto-plastic adhesive contact (k1, k2, kc; optional f0 and k2(delta_max))."""
+
+    name = "luding"
+    Params = LudingParams
+    MaterialParams = LudingMaterial
+    history = _HISTORY
+    cohesive = True
+    normal_force = normal_force
+    tangential_force = tangential_force
+
+    @classmethod
+    def pack(cls, params: LudingParams, mat_i: LudingMaterial, mat_j: LudingMaterial, wall: bool):
+        kp_i = mat_i.kp if mat_i.kp is not None else mat_i.k2
+        kp_j = mat_j.kp if mat_j.kp is not None else mat_j.k2
+        return np.array([
+            series(mat_i.k1, mat_j.k1), series(mat_i.k2, mat_j.k2), series(mat_i.kc, mat_j.kc),
+            series(mat_i.ks, mat_j.ks), series(kp_i, kp_j),
+            params.phi_f if params.phi_f is not None else 0.0, params.f0,
+            float(params.coulomb_with_dashpot), float(params.shear_dashpot_while_sliding)])
+
+    @classmethod
+    def particle_stiffness(cls, material: LudingMaterial) -> float:
+        return max(material.k2, material.kp or 0.0, material.ks)
