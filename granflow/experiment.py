@@ -44,13 +44,14 @@ def contact_table(sim: Simulation) -> tuple[list[str], list[str]]:
     wall_used = sorted(set(st.wmat.tolist()))
     lines, warnings = [], []
     m_min = {m: float(st.mass[st.mat == m].min()) for m in used}
-    pairs = [(a, b, False) for a in used for b in used if b >= a]
+    count = {m: int((st.mat == m).sum()) for m in used}
+    pairs = [(a, b, False) for a in used for b in used if b > a or (b == a and count[a] > 1)]
     pairs += [(a, w, True) for a in used for w in wall_used]
     for a, b, wall in pairs:
         coeff = sim.coeff["wall" if wall else "ball"][a, b]
         mu = sim.coeff["mu_wall" if wall else "mu"][a, b]
         m_eff = m_min[a] if wall else m_min[a] * m_min[b] / (m_min[a] + m_min[b])
-        label = f"{names[a]} - {'wall ' if wall else ''}{names[b]}"
+        label = f"{names[a]} - {names[b]} (wall)" if wall else f"{names[a]} - {names[b]}"
         lin = sim.law.linear_stiffness(coeff)
         parts = [f"mu {mu:.4g}"]
         tc = None
@@ -185,6 +186,7 @@ def run_experiment(cfg, out_path: str | Path | None = None, echo=print,
         writer.walls(st.wa, st.wb, sim.segment_wall)
     sim.out = writer
     bar = Progress() if progress else None
+    t_run = time.perf_counter()
     try:
         sim.run(progress=bar, progress_every=cfg.output.progress_every)
     finally:
@@ -198,9 +200,11 @@ def run_experiment(cfg, out_path: str | Path | None = None, echo=print,
                 d.finish(sim, writer)
             writer.summary(measured, wall_seconds=sim.wall_seconds)
             writer.close()
+    total = time.perf_counter() - t_run
     rate = sim.n_steps / sim.wall_seconds if sim.wall_seconds else math.inf
-    echo(f"  done: {sim.n_steps} steps in {sim.wall_seconds:.2f} s ({rate:.3g} steps/s, "
-         f"{rate * len(st.pos):.3g} particle-steps/s)")
+    echo(f"  done: {sim.n_steps} steps in {total:.2f} s wall time ({sim.n_steps / total:.3g} "
+         f"steps/s overall); kernel {sim.wall_seconds:.2f} s ({rate:.3g} steps/s, "
+         f"{rate * len(st.pos):.3g} particle-steps/s on {sim.threads} thread(s))")
     for d in sim.diagnostics:
         for line in d.report():
             echo("  " + line)

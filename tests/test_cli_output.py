@@ -18,7 +18,7 @@ def test_validate_ok_and_error(tmp_path, capsys):
                    .replace("beta_n: 0.3", "beta_n: -0.3"))
     assert main(["validate", str(bad)]) == 2
     err = capsys.readouterr().err
-    assert "damping.0.viscous.beta_n" in err and "-0.3" in err
+    assert "damping.0.beta_n" in err and "-0.3" in err
 
 
 def test_schema_is_json_schema(capsys):

@@ -47,7 +47,7 @@ def test_unknown_nested_key_names_path_and_allowed():
 
 def test_unknown_plugin_parameter_names_plugin_fields():
     msg = errors_of(with_("damping.0.beta", 0.1))
-    assert "damping.0.viscous.beta: unknown key" in msg and "beta_n" in msg
+    assert "damping.0.beta: unknown key" in msg and "beta_n" in msg
 
 
 def test_unknown_material_key_of_the_contact_law():
@@ -70,7 +70,7 @@ def test_wrong_type():
 ])
 def test_out_of_range(path, value, allowed):
     msg = errors_of(with_(path, value))
-    assert path in msg.replace(".viscous", "") and allowed in msg and repr(value) in msg
+    assert path in msg and allowed in msg and repr(value) in msg
 
 
 def test_unknown_plugin_lists_installed():

@@ -7,7 +7,8 @@ import sys
 
 # Sub-command modules (granflow.cli.<name>); each defines add_parser(subparsers) which registers
 # its parser and sets ``func`` (called with the parsed namespace, returns an exit code).
-SUBCOMMANDS = ("run", "validate", "schema", "plugins", "shear", "portrait", "verify")
+SUBCOMMANDS = ("run", "validate", "schema", "plugins", "shear", "portrait", "verify", "check_plugin",
+               "new_plugin")
 
 
 def build_parser() -> argparse.ArgumentParser:

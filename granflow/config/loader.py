@@ -150,10 +150,29 @@ def _allowed_keys(model: type[BaseModel], loc: tuple, data: Any) -> list[str] | 
     return None
 
 
+def _user_path(loc: tuple, data: Any) -> tuple:
+    """Drop the union tags pydantic puts in error locations (damping.0.viscous.beta_n ->
+    damping.0.beta_n), so a path can be pasted into --set."""
+    out = []
+    node = data
+    for part in loc:
+        if isinstance(node, dict) and isinstance(part, str) and part not in node \
+                and node.get("kind") == part:
+            continue
+        out.append(part)
+        if isinstance(node, dict):
+            node = node.get(part)
+        elif isinstance(node, list) and isinstance(part, int) and part < len(node):
+            node = node[part]
+        else:
+            node = None
+    return tuple(out)
+
+
 def format_errors(exc: ValidationError, model: type[BaseModel], data: dict) -> list[str]:
     lines = []
     for e in exc.errors():
-        loc = tuple(e["loc"])
+        loc = _user_path(tuple(e["loc"]), data)
         path = ".".join(str(p) for p in loc) or "(top level)"
         msg = e["msg"]
         if e["type"] == "value_error" and "\n" in msg or msg.startswith("Value error, "):
@@ -162,7 +181,7 @@ def format_errors(exc: ValidationError, model: type[BaseModel], data: dict) -> l
                 lines.append(line if not loc else f"{path}: {line}")
             continue
         if e["type"] == "extra_forbidden":
-            allowed = _allowed_keys(model, loc, data)
+            allowed = _allowed_keys(model, tuple(e["loc"]), data)
             hint = f"; allowed keys: {', '.join(allowed)}" if allowed else ""
             lines.append(f"{path}: unknown key{hint}")
             continue
@@ -190,7 +209,10 @@ def validate(raw: dict, source: str = "config"):
 
 def load_config(path: str | Path, overrides: list[str] | None = None):
     """Read a YAML config, apply ``--set`` overrides and validate it."""
-    raw = apply_overrides(read_yaml(path), overrides or [])
+    try:
+        raw = apply_overrides(read_yaml(path), overrides or [])
+    except ConfigError as exc:
+        raise ConfigError(exc.problems, str(path)) from None
     return validate(raw, str(path))
 
 

@@ -27,13 +27,13 @@ def _has_hypothesis() -> bool:
     return True
 
 
-def run(fn, n: int = 20, key: str = "", shrink: bool = True, **spaces) -> None:
+def run(_fn, n: int = 20, key: str = "", shrink: bool = True, **spaces) -> None:
     """Call ``fn(**sample)`` for ``n`` samples; a failure is re-raised (with hypothesis: for
     the smallest failing inputs found, unless ``shrink`` is False)."""
     if _has_hypothesis():
-        _run_hypothesis(fn, n, spaces, shrink)
+        _run_hypothesis(_fn, n, spaces, shrink)
     else:
-        _run_numpy(fn, n, key, spaces)
+        _run_numpy(_fn, n, key, spaces)
 
 
 def _run_hypothesis(fn, n, spaces, shrink):

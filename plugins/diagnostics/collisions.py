@@ -121,7 +121,10 @@ class CollisionRecorder(Diagnostic):
 
     def table(self) -> dict[str, np.ndarray]:
         a = np.array(self.records, dtype=float).reshape(-1, len(FIELDS))
-        return {f: a[:, k] for k, f in enumerate(FIELDS)}
+        out = {f: a[:, k] for k, f in enumerate(FIELDS)}
+        for f in ("kind", "i", "j"):
+            out[f] = out[f].astype(np.int64)
+        return out
 
     def finish(self, sim, out):
         if out is not None:

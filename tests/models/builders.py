@@ -14,6 +14,10 @@ MATERIALS = {
 }
 
 
+# one kernel per contact model for the whole test set: collisions and the energy pass
+DIAGNOSTICS = ({"kind": "collisions"}, {"kind": "energy", "every_steps": 1})
+
+
 def pair(model="hooke", material=None, options=None, r1=0.5, r2=0.5, density=1.0, speed=50.0,
          impact=0.0, angle=0.0, centre=(0.0, 0.0), friction=0.0, spin_fixed=True, dt=1e-6,
          duration=None, damping=(), diagnostics=None, gap=5e-4, spin1=0.0):
@@ -48,7 +52,7 @@ def pair(model="hooke", material=None, options=None, r1=0.5, r2=0.5, density=1.0
         "contact_model": {"kind": model, **(options or {})},
         "damping": list(damping),
         "integration": {"dt": dt, "duration": duration},
-        "diagnostics": diagnostics if diagnostics is not None else [{"kind": "collisions"}],
+        "diagnostics": diagnostics if diagnostics is not None else list(DIAGNOSTICS),
     }
     return raw
 
