@@ -59,3 +59,31 @@ def bed_config(tiles: int, dt: float = 2.5e-7, steps: int = 1000, diagnostics=()
         "integration": {"dt": dt, "steps": steps, "skin": 0.001},
         "diagnostics": list(diagnostics),
     }
+
+
+# LAMMPS gran/hooke/history parameters of the shared deck (contact stiffnesses, rate per mass)
+LAMMPS_KN = 5.0e7
+LAMMPS_KT = 5.0e7
+LAMMPS_MU = 0.3
+LAMMPS_GAMMA_N = 2.0 * 0.2 * np.sqrt(LAMMPS_KN / (0.5 * 4.0 / 3.0 * np.pi * 0.005**3 * 723.25))
+
+
+def lammps_equivalent_config(tiles: int, dt: float = 2.5e-7, steps: int = 1000) -> dict:
+    """The bed with LAMMPS's own model: mass-proportional normal dashpot (one rate for all
+    pairs) and the Coulomb limit on the total normal force, as gran/hooke/history does."""
+    cfg = bed_config(tiles, dt=dt, steps=steps)
+    cfg["contact_model"] = {"kind": "hooke", "coulomb_with_dashpot": True}
+    cfg["damping"] = [{"kind": "mass_viscous", "gamma_n": float(LAMMPS_GAMMA_N)}]
+    return cfg
+
+
+def write_lammps_data(path: Path, tiles: int) -> int:
+    """Write the bed as a LAMMPS data file (atom_style sphere); returns the disk count."""
+    disks, width = bed(tiles)
+    with open(path, "w") as f:
+        f.write(f"bed of {tiles} tiles of the settled 2D tile (disks, centres at z=0)\n\n")
+        f.write(f"{len(disks)} atoms\n1 atom types\n\n")
+        f.write(f"0 {width:.10g} xlo xhi\n0 1.4 ylo yhi\n-0.01 0.01 zlo zhi\n\nAtoms # sphere\n\n")
+        for i, (d, rho, x, y) in enumerate(disks):
+            f.write(f"{i + 1} 1 {d:.17g} {rho:.17g} {x:.17g} {y:.17g} 0\n")
+    return len(disks)

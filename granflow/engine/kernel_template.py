@@ -217,8 +217,9 @@ def particle_pass(pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix, pos_ref
                     q_cf[k, CF_FN_DAMP] = fn_d
                     q_cf[k, CF_FT] = ft
                     q_cf[k, CF_FT_DAMP] = ft_d
-                q_nrm[k, 0] = nx
-                q_nrm[k, 1] = ny
+                if ENERGY or EVENTS:
+                    q_nrm[k, 0] = nx
+                    q_nrm[k, 1] = ny
             frc[i, 0] = fx
             frc[i, 1] = fy
             trq[i] = tq

@@ -100,7 +100,8 @@ class Simulation:
             for name, m in cfg.materials.items()
         }
         n_segments = sum(len(w.points) - 1 for w in cfg.walls)
-        self.state = st = EngineState(len(cfg.particles), n_segments, len(self.law.history))
+        self.state = st = EngineState(len(cfg.particles), n_segments, len(self.law.history),
+                                      energy=self.selection.energy, events=self.selection.events)
         self._build_particles()
         self._build_walls(driver_classes)
         self.tables = self._build_tables()

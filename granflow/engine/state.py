@@ -17,7 +17,8 @@ PAIR_FIELDS = ("i", "j", "sh", "act", "hist", "t0", "tf", "cf", "nrm")
 WPAIR_FIELDS = ("i", "w", "act", "hist", "t0", "tf", "cf", "nrm")
 
 
-def _pair_buffers(cap: int, width: int, with_shift: bool) -> dict[str, np.ndarray]:
+def _pair_buffers(cap: int, width: int, with_shift: bool, n_cf: int, n_nrm: int
+                  ) -> dict[str, np.ndarray]:
     b = {
         "i": np.zeros(cap, np.int64),
         "j" if with_shift else "w": np.zeros(cap, np.int64),
@@ -25,8 +26,8 @@ def _pair_buffers(cap: int, width: int, with_shift: bool) -> dict[str, np.ndarra
         "hist": np.zeros((cap, width)),
         "t0": np.zeros(cap),
         "tf": np.zeros(cap),
-        "cf": np.zeros((cap, N_CF)),
-        "nrm": np.zeros((cap, 2)),
+        "cf": np.zeros((cap, n_cf)),
+        "nrm": np.zeros((cap, n_nrm)),
     }
     if with_shift:
         b["sh"] = np.zeros((cap, 2))
@@ -45,7 +46,12 @@ def _grown(buf: dict[str, np.ndarray], cap: int) -> dict[str, np.ndarray]:
 class EngineState:
     """All arrays the kernel works on, in the order ``run_chunk`` takes them."""
 
-    def __init__(self, n_particles: int, n_walls: int, history_width: int):
+    def __init__(self, n_particles: int, n_walls: int, history_width: int,
+                 energy: bool = True, events: bool = True):
+        # stored forces and normals are only kept when energy bookkeeping or contact events
+        # need them (zero-width columns otherwise: no memory, and the kernel never reads them)
+        n_cf = N_CF if energy else 0
+        n_nrm = 2 if energy or events else 0
         n = n_particles
         self.pos = np.zeros((n, 2))
         self.vel = np.zeros((n, 2))
@@ -73,12 +79,12 @@ class EngineState:
         self.wdrv_row = np.zeros(nw, np.int64)
         self.wt_remove = np.full(nw, np.inf)
         self.wdisp = np.zeros(nw)
-        cap = max(64, 4 * n)
-        self.pairs = _pair_buffers(cap, history_width, True)
-        self.spairs = _pair_buffers(cap, history_width, True)
-        wcap = max(16, n)
-        self.wpairs = _pair_buffers(wcap, history_width, False)
-        self.swpairs = _pair_buffers(wcap, history_width, False)
+        cap = max(64, 3 * n)
+        self.pairs = _pair_buffers(cap, history_width, True, n_cf, n_nrm)
+        self.spairs = _pair_buffers(cap, history_width, True, n_cf, n_nrm)
+        wcap = max(16, n // 4)
+        self.wpairs = _pair_buffers(wcap, history_width, False, n_cf, n_nrm)
+        self.swpairs = _pair_buffers(wcap, history_width, False, n_cf, n_nrm)
         self.cell_head = np.zeros(max(64, 2 * n), np.int64)
         self.cell_next = np.zeros(n, np.int64)
         self.hist_init = np.zeros(history_width)
@@ -87,7 +93,7 @@ class EngineState:
         self.jstart = np.zeros(n + 1, np.int64)
         self.jlist = np.zeros(cap, np.int64)
         self.wstart = np.zeros(n + 1, np.int64)
-        self.events = np.zeros((max(256, 2 * cap), N_EV))
+        self.events = np.zeros((max(256, 2 * cap) if events else 1, N_EV))
         self.sim_f = np.zeros(N_SIM_F)
         self.sim_i = np.zeros(N_SIM_I, np.int64)
         self.en_acc = np.zeros(N_E)
