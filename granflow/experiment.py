@@ -84,7 +84,9 @@ def contact_table(sim: Simulation) -> tuple[list[str], list[str]]:
 
 def derived_values(sim: Simulation) -> dict:
     st = sim.state
-    return {"mass": st.mass.tolist(), "inertia": st.inertia.tolist(), "radius": st.rad.tolist(),
+    return {"mass": sim.in_config_order(st.mass).tolist(),
+            "inertia": sim.in_config_order(st.inertia).tolist(),
+            "radius": sim.in_config_order(st.rad).tolist(),
             "dt": sim.dt, "n_steps": sim.n_steps, "duration": sim.n_steps * sim.dt,
             "t_crit": sim.critical_timestep(), "time": sim.time}
 
@@ -93,8 +95,9 @@ def final_state(sim: Simulation) -> dict[str, float]:
     st = sim.state
     out = {}
     for k in range(min(len(st.pos), 100)):
-        for name, v in (("x", st.pos[k, 0]), ("y", st.pos[k, 1]), ("vx", st.vel[k, 0]),
-                        ("vy", st.vel[k, 1]), ("spin", st.omg[k])):
+        s = sim.slot(k)
+        for name, v in (("x", st.pos[s, 0]), ("y", st.pos[s, 1]), ("vx", st.vel[s, 0]),
+                        ("vy", st.vel[s, 1]), ("spin", st.omg[s])):
             out[f"final.particle.{k}.{name}"] = float(v)
     out["final.time"] = sim.time
     out["final.kinetic_energy"] = sim.kinetic_energy()

@@ -121,3 +121,25 @@ def test_results_independent_of_thread_count():
                      st.pairs["hist"][: st.sim_i[I_NPAIRS]].copy()))
     for a, b in zip(*runs, strict=True):
         assert np.array_equal(a, b)
+
+
+def test_resort_keeps_the_physics_and_the_particle_numbers(monkeypatch):
+    """Re-sorting by cell renumbers slots and contact lists without losing history: a run with
+    it follows the run without it (up to summation rounding), in config numbering."""
+    import random
+
+    raw = bed_config(n=1100, width=0.4, duration=0.06)
+    random.Random(3).shuffle(raw["particles"])  # memory order unrelated to space
+    raw["diagnostics"] = [{"kind": "timeseries", "every_steps": 50,
+                           "quantities": ["particle.7.x", "particle.7.vy"]}]
+    finals = []
+    for resort in (True, False):
+        monkeypatch.setattr(Simulation, "RESORT_BELOW", 1000 if resort else 10**9)
+        monkeypatch.setattr(Simulation, "RESORT_EVERY", 5)
+        sim = Simulation(build(raw))
+        sim.run()
+        assert (sim.resorts > 1) == resort
+        finals.append((sim.in_config_order(sim.state.pos), np.array(sim.diagnostics[0].rows)))
+    (p1, ts1), (p2, ts2) = finals
+    assert np.max(np.abs(p1 - p2)) < 1e-9
+    assert np.max(np.abs(ts1 - ts2)) < 1e-9

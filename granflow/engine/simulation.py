@@ -40,6 +40,9 @@ from granflow.engine.layout import (
     I_LOST,
     I_NEEDED,
     I_NEVENTS,
+    I_NPAIRS,
+    I_NREBUILDS,
+    I_NWPAIRS,
     I_PER_X,
     I_PER_Y,
     I_REBUILD,
@@ -111,6 +114,9 @@ class Simulation:
         self.n_steps = integ.steps if integ.steps is not None else max(1, round(integ.duration / self.dt))
         self._init_scalars()
         self.threads = self._thread_count(cfg.threads)
+        self.ids = np.arange(len(st.pos))      # config index of the particle in each slot
+        self.slot_of = np.arange(len(st.pos))  # slot of each config index
+        self.resorts = 0
         self.kernel = None
         self.compile_seconds: float | None = None
         self.compile_cached = False
@@ -228,6 +234,66 @@ class Simulation:
         st.wvel[:] = st.wbase  # walls move with their velocity at t = -dt/2 .. dt/2
 
     SERIAL_BELOW = 1000  # particles; fewer run on one thread (a parallel region costs ~5 us)
+    RESORT_BELOW = 1000  # particles; fewer are never re-sorted (nothing to gain)
+    RESORT_EVERY = 50    # neighbour-list rebuilds between re-sorts
+
+    # -- particle order -----------------------------------------------------------------------
+    def slot(self, particle: int) -> int:
+        """Where particle ``particle`` (its index in the config) sits in the state arrays now."""
+        return int(self.slot_of[particle])
+
+    def in_config_order(self, a: np.ndarray) -> np.ndarray:
+        """A per-particle state array rearranged into config order."""
+        return a[self.slot_of]
+
+    def resort(self) -> None:
+        """Re-order particles by cell (rows of 2 r_max cells) so neighbours sit close in
+        memory; the contact lists are renumbered, not rebuilt, so no history is lost. Results
+        stay those of the same physics (sums may round differently)."""
+        st = self.state
+        self.drain_events()
+        n = len(st.pos)
+        h = 2.0 * float(st.rad.max()) + self.skin
+        cx = np.floor((st.pos[:, 0] - st.pos[:, 0].min()) / h).astype(np.int64)
+        cy = np.floor((st.pos[:, 1] - st.pos[:, 1].min()) / h).astype(np.int64)
+        order = np.lexsort((st.pos[:, 0], cx, cy))
+        if np.array_equal(order, np.arange(n)):
+            return
+        new_of_old = np.empty(n, np.int64)
+        new_of_old[order] = np.arange(n)
+        for name in ("pos", "vel", "omg", "frc", "trq", "rad", "mass", "inertia", "mat", "fix",
+                     "pos_ref", "vel_old", "omg_old", "fdamp"):
+            setattr(st, name, getattr(st, name)[order].copy())
+        self.ids = self.ids[order]
+        self.slot_of = new_of_old[self.slot_of]
+        self._renumber_pairs(new_of_old)
+        st.sim_i[I_REBUILD] = 1  # rebuild cells, lists and the per-particle index
+        self.resorts += 1
+
+    def _renumber_pairs(self, new_of_old: np.ndarray) -> None:
+        st = self.state
+        n = int(st.sim_i[I_NPAIRS])
+        p = st.pairs
+        i, j = new_of_old[p["i"][:n]], new_of_old[p["j"][:n]]
+        swap = i > j
+        lo, hi = np.where(swap, j, i), np.where(swap, i, j)
+        # swapping the labels flips the normal and the tangent together: the local-frame
+        # history (normal and tangential force components) is unchanged, the image shift flips
+        p["sh"][:n][swap] *= -1.0
+        if p["nrm"].shape[1]:
+            p["nrm"][:n][swap] *= -1.0
+        order = np.lexsort((hi, lo))
+        p["i"][:n], p["j"][:n] = lo[order], hi[order]
+        for key in ("sh", "act", "hist", "t0", "tf", "cf", "nrm"):
+            p[key][:n] = p[key][:n][order]
+        nw = int(st.sim_i[I_NWPAIRS])
+        q = st.wpairs
+        qi = new_of_old[q["i"][:nw]]
+        order = np.lexsort((q["w"][:nw], qi))
+        q["i"][:nw] = qi[order]
+        for key in ("w", "act", "hist", "t0", "tf", "cf", "nrm"):
+            q[key][:nw] = q[key][:nw][order]
+
 
     def _thread_count(self, wanted: int | None) -> int:
         """Threads for the kernel: the config's, else all cores; one for small systems. The
@@ -315,7 +381,12 @@ class Simulation:
                        if d.interval_steps}
         chunk = 64
         last_report = time.perf_counter()
+        resort_at = 0
         while self.step < self.n_steps:
+            if len(self.state.pos) >= self.RESORT_BELOW and \
+                    self.state.sim_i[I_NREBUILDS] >= resort_at:
+                self.resort()
+                resort_at = self.state.sim_i[I_NREBUILDS] + self.RESORT_EVERY
             stop = min([self.n_steps, self.step + chunk, *next_sample.values()])
             t0 = time.perf_counter()
             self.advance(stop - self.step)

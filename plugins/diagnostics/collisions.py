@@ -80,16 +80,16 @@ class CollisionRecorder(Diagnostic):
             kind = int(row[EV_KIND])
             if kind not in want:
                 continue
+            row = self._canonical(row, kind, sim.ids, rad)
             key = (kind, int(row[EV_I]), int(row[EV_J]))
             if row[EV_TYPE] == 0:
-                self.open[key] = row.copy()
+                self.open[key] = row
                 continue
             first = self.open.pop(key, None)
             if first is None or len(self.records) >= self.params.max_records:
                 continue
             i, j = key[1], key[2]
-            r_i = rad[i]
-            r_j = rad[j] if kind == 0 else 0.0
+            r_i, r_j = first[-2], first[-1]
             out = {}
             for tag, (nx, ny) in (("first", (first[EV_NX], first[EV_NY])),
                                   ("sep", (row[EV_NX], row[EV_NY]))):
@@ -105,6 +105,23 @@ class CollisionRecorder(Diagnostic):
                 kind, i, j, t_start, t_end, t_end - t_start, t_force_end - t_start,
                 chosen[3], chosen[4],
                 *out["first"][:3], *out["sep"][:3], *chosen[:3]))
+
+    @staticmethod
+    def _canonical(row, kind, ids, rad):
+        """The event in config particle numbers, lower number first (the engine's slots change
+        when particles are re-sorted; events are drained before that), radii appended."""
+        i_slot, j_slot = int(row[EV_I]), int(row[EV_J])
+        out = np.append(row, (rad[i_slot], rad[j_slot] if kind == 0 else 0.0))
+        out[EV_I] = ids[i_slot]
+        if kind == 0:
+            out[EV_J] = ids[j_slot]
+            if out[EV_I] > out[EV_J]:  # relabel: swap the bodies, the normal flips
+                out[[EV_I, EV_J]] = out[[EV_J, EV_I]]
+                out[[EV_VIX, EV_VIY, EV_WI, EV_VJX, EV_VJY, EV_WJ]] = \
+                    out[[EV_VJX, EV_VJY, EV_WJ, EV_VIX, EV_VIY, EV_WI]]
+                out[[EV_NX, EV_NY]] *= -1.0
+                out[-2], out[-1] = out[-1], out[-2]
+        return out
 
     def _interpolated_times(self, first, last, proj):
         """Contact start and end inside their steps: t0 - delta0/ddelta0 and

@@ -30,9 +30,10 @@ class Snapshots(Diagnostic):
         if sim.out is None:
             return
         st = sim.state
-        sim.out.snapshot(sim.time, {"position": st.pos, "velocity": st.vel, "spin": st.omg,
-                                    "radius": st.rad, "material": st.mat,
-                                    "force": st.frc})
+        order = sim.in_config_order
+        sim.out.snapshot(sim.time, {"position": order(st.pos), "velocity": order(st.vel),
+                                    "spin": order(st.omg), "radius": order(st.rad),
+                                    "material": order(st.mat), "force": order(st.frc)})
         self.count += 1
 
     def report(self):

@@ -75,8 +75,8 @@ class TimeSeries(Diagnostic):
                                  f"(0..{len(st.pos) - 1})")
             arr, col = _PARTICLE[parts[2]]
             if col is None:
-                return lambda: float(getattr(st, arr)[idx])
-            return lambda: float(getattr(st, arr)[idx, col])
+                return lambda: float(getattr(st, arr)[sim.slot(idx)])
+            return lambda: float(getattr(st, arr)[sim.slot(idx), col])
         wid = parts[1]
         if wid not in sim.segment_wall:
             raise ValueError(f"timeseries quantity '{q}': unknown wall '{wid}'")
