@@ -18,9 +18,10 @@ def granflow_contact_models():
 @hookimpl
 def granflow_damping_schemes():
     from granflow_plugins.damping.local import LocalDamping
+    from granflow_plugins.damping.mass_viscous import MassViscousDamping
     from granflow_plugins.damping.viscous import ViscousDamping
 
-    return [ViscousDamping, LocalDamping]
+    return [ViscousDamping, LocalDamping, MassViscousDamping]
 
 
 @hookimpl
@@ -35,7 +36,8 @@ def granflow_wall_drivers():
 def granflow_diagnostics():
     from granflow_plugins.diagnostics.collisions import CollisionRecorder
     from granflow_plugins.diagnostics.energy import EnergyBalance
+    from granflow_plugins.diagnostics.python_hook import PythonHook
     from granflow_plugins.diagnostics.snapshots import Snapshots
     from granflow_plugins.diagnostics.timeseries import TimeSeries
 
-    return [EnergyBalance, CollisionRecorder, TimeSeries, Snapshots]
+    return [EnergyBalance, CollisionRecorder, TimeSeries, Snapshots, PythonHook]

@@ -115,7 +115,10 @@ def portrait(model: str, settings: dict[str, object] | None = None, radius: floa
     # ft is the force that imposes s (on i), -f_s
     notes = {"interaction_range": rng, "mu": mu}
     if model == "luding":
-        k1, k2, kc, f0 = c[0], c[1], c[2], c[6]
+        from granflow_plugins.contact.luding import unloading_stiffness
+
+        k1, kc, f0 = c[0], c[2], c[6]
+        k2 = unloading_stiffness(delta_max, r_eff, c)
         notes.update(delta_0=(1 - k1 / k2) * delta_max, delta_min=(k2 - k1) / (k2 + kc) * delta_max,
                      f_pull=kc * (k2 - k1) / (k2 + kc) * delta_max + f0)
     if model == "hysteretic":
@@ -132,7 +135,6 @@ def plot(p: Portrait, path, title: str | None = None) -> None:
     import matplotlib.pyplot as plt
 
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.3))
-    scale_d = 1e3 * p.delta_max if p.delta_max < 1e-2 else p.delta_max
     du = "mm" if p.delta_max < 1e-2 else "m"
     x = p.delta * (1e3 if du == "mm" else 1.0)
     # break the line where the contact is inactive
@@ -157,7 +159,6 @@ def plot(p: Portrait, path, title: str | None = None) -> None:
     a.set_title("normal: load, unload, reload, pull-off")
     a.legend(fontsize=7, loc="upper left")
     a.grid(alpha=0.3)
-    _ = scale_d
     sx = p.shear_disp * (1e3 if du == "mm" else 1.0)
     b.plot(sx, p.ft, "-", color="C1", lw=1.6)
     b.axhline(p.ft_limit, ls="--", color="0.4", lw=0.8, label=f"+-mu f_n (mu = {p.notes['mu']:g})")

@@ -176,6 +176,11 @@ def collide(raw: dict) -> dict[str, float]:
     else:
         out.update(e_n=0.0 if len(tab["e_n"]) == 0 else out["e_n_first"], psi1=math.nan,
                    psi2=math.nan, turn=math.nan)
+    if len(tab["e_n"]) == 0:
+        # still touching at the end (beta_n -> 1 with tension: the overlap returns to zero at a
+        # vanishing speed): e_n from the final velocities on the first-touch normal
+        nf = _touch_normal(p0[0], v0[0], p0[1], v0[1], rsum, after=False)
+        out["e_n_first"] = -float((st.vel[0] - st.vel[1]) @ nf) / float((v0[0] - v0[1]) @ nf)
     return out
 
 
@@ -356,21 +361,24 @@ def _tables(res: Ch4Result, out: Path) -> None:
              f"Run time {res.seconds:.0f} s. All values from granflow runs; theory from "
              "granflow.analysis.analytic. CSV files beside this one hold every row.", "",
              "## e_n and t_c vs beta_n (Figs. 40, 42)", "",
-             "| tension | dt (s) | beta_n | e_n | e_n theory | diff | t_c (s) | t_c theory | rel. diff |",
+             "| tension | dt (s) | beta_n | e_n | e_n theory | diff | t_c (s) | t_c theory "
+             "| rel. diff |",
              "|---|---|---|---|---|---|---|---|---|"]
     for r in res.restitution:
         lines.append(f"| {'yes' if r['tension'] else 'no'} | {r['dt']:.3g} | {r['beta_n']:g} | "
                      f"{r['e_n']:.5f} | {r['e_n_theory']:.5f} | {r['de_n']:+.2e} | "
                      f"{r['t_c']:.5e} | {r['t_c_theory']:.5e} | {r['dt_c_rel']:+.2e} |")
     lines += ["", "## Local damping collision vs closed form (Figs. 51, 52)", "",
-              "| dt (s) | alpha | e_n | e_n closed form | diff | t_c (s) | t_c closed form | rel. diff | thesis Eq. 4.76 |",
+              "| dt (s) | alpha | e_n | e_n closed form | diff | t_c (s) | t_c closed form "
+              "| rel. diff | thesis Eq. 4.76 |",
               "|---|---|---|---|---|---|---|---|---|"]
     for r in res.local:
         lines.append(f"| {r['dt']:.3g} | {r['alpha']:g} | {r['e_n']:.5f} | {r['e_n_theory']:.5f} | "
                      f"{r['de_n']:+.2e} | {r['t_c']:.5e} | {r['t_c_theory']:.5e} | "
                      f"{r['dt_c_rel']:+.2e} | {r['t_c_thesis_eq476']:.4e} |")
     lines += ["", "## Psi_2 vs Psi_1: sliding-branch fits (mean normal)", "",
-              "| table | variant | points | slope | theory | dev | intercept | theory | dev (of intercept) | e_t0 |",
+              "| table | variant | points | slope | theory | dev | intercept | theory "
+              "| dev (of intercept) | e_t0 |",
               "|---|---|---|---|---|---|---|---|---|---|"]
     labels = {s.table: s.label for s in PSI_SERIES}
     for f in res.fits:
@@ -378,7 +386,8 @@ def _tables(res: Ch4Result, out: Path) -> None:
                      f"{f['slope_theory']:.4f} | {f['slope_dev']:+.2e} | {f['intercept']:.4f} | "
                      f"{f['intercept_theory']:.4f} | {f['intercept_dev']:+.2e} | {f['e_t0']:.4f} |")
     lines += ["", "## Psi_1, Psi_2 per collision (mean / first-touch / separation normal)", "",
-              "| table | y_1 | Psi_1 | Psi_2 | e_n | Psi_2 first | e_n first | Psi_2 sep | e_n sep | normal turn (deg) |",
+              "| table | y_1 | Psi_1 | Psi_2 | e_n | Psi_2 first | e_n first | Psi_2 sep | e_n sep "
+              "| normal turn (deg) |",
               "|---|---|---|---|---|---|---|---|---|---|"]
     for r in res.psi:
         lines.append(f"| {r['table']} | {r['y1']:g} | {r['psi1']:.4f} | {r['psi2']:.4f} | "
@@ -452,7 +461,6 @@ def _figures(res: Ch4Result, series, out: Path) -> list[str]:  # noqa: C901 - on
         save(fig, name)
 
     # Psi figures
-    labels = {s.table: s for s in PSI_SERIES}
     present = {r["table"] for r in res.psi}
     figs = {"45": "Fig. 45: friction", "46": "Fig. 46: normal viscous damping",
             "48": "Fig. 48: tangential spring", "49": "Fig. 49: shear viscous damping",
@@ -484,7 +492,6 @@ def _figures(res: Ch4Result, series, out: Path) -> list[str]:  # noqa: C901 - on
         ax.set_title(title + " (lines: sliding and sticking asymptotes)")
         ax.legend(fontsize=6)
         save(fig, f"fig{fig_id}_psi.png")
-    _ = labels
 
     # projections: why e_n > 1 in the thesis' grazing collisions
     rr = [r for r in res.psi if r["table"] == "A14" and r["psi1"] > 0]

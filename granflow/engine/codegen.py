@@ -93,9 +93,21 @@ def _package_sources(module_name: str) -> list[Path]:
     if spec is None or not spec.origin:
         return []
     origin = Path(spec.origin)
-    if origin.name == "__init__.py":
-        return sorted(origin.parent.rglob("*.py"))
-    return [origin]
+    if origin.name != "__init__.py":
+        return [origin]
+    root = origin.parent
+    return sorted(p for p in root.rglob("*.py") if _in_package(p, root))
+
+
+def _in_package(path: Path, root: Path) -> bool:
+    """True for the package's own modules: every folder from ``root`` down to the file has an
+    ``__init__.py`` (so examples or data folders inside the package tree don't count)."""
+    d = path.parent
+    while (d / "__init__.py").exists():
+        if d == root:
+            return True
+        d = d.parent
+    return False
 
 
 def cache_key(sel: Selection, source: str) -> str:

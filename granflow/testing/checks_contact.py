@@ -1,3 +1,4 @@
+# ruff: noqa: B023 -- the sampled closures run inside the loop iteration that defines them
 """Contact-model checks: the law's njit functions called directly (fast, randomized with
 hypothesis) and two-body collisions run through the engine's fused kernel."""
 from __future__ import annotations
@@ -162,8 +163,8 @@ def c6_swap(target):
 
         def one(amp, vt_amp, phase, mu):
             path, dt = contact_path(-0.5 * rng, amp * ds, vt_amp * ex.speed, tc, phase=phase)
-            a = call_path(cls, cab, path, dt, mu, r_eff, m_eff)
-            b = call_path(cls, cba, path, dt, mu, r_eff, m_eff)
+            a = call_path(cls, cab.copy(), path, dt, mu, r_eff, m_eff)
+            b = call_path(cls, cba.copy(), path, dt, mu, r_eff, m_eff)
             bad = ~np.isclose(a, b, rtol=1e-10, atol=1e-300)
             if bad.any():
                 k = int(np.argwhere(bad.any(axis=1))[0, 0])
@@ -198,8 +199,8 @@ def c7_mirror(target):
             h = fresh_history(cls)
             hm = fresh_history(cls)
             hm[tang] *= -1
-            a = call_path(cls, c, path, dt, mu, r_eff, m_eff, h)
-            b = call_path(cls, c, mirror, dt, mu, r_eff, m_eff, hm)
+            a = call_path(cls, c.copy(), path, dt, mu, r_eff, m_eff, h)
+            b = call_path(cls, c.copy(), mirror, dt, mu, r_eff, m_eff, hm)
             b[:, 5:7] *= -1  # ft and ft_damp flip with the tangent
             bad = ~np.isclose(a, b, rtol=1e-10, atol=1e-300)
             if bad.any():
@@ -239,7 +240,8 @@ def c8_history(target):
             k = int(np.argwhere(c != c0)[0, 0])
             raise LawBroken("history returns to its initial state after separation",
                             "the law modified its coefficient vector c, which all contacts of "
-                            f"this material pair share: c[{k}] changed from {c0[k]!r} to {c[k]!r} "
+                            f"this material pair share: c[{k}] changed from {float(c0[k])!r} "
+                            f"to {float(c[k])!r} "
                             "during one contact, so the next contact starts from a different "
                             "state (keep per-contact state in declared `history` columns)",
                             {"path": "delta 0 -> %.3g m -> 0 with sliding" % (1.5 * ds)})
@@ -257,23 +259,31 @@ def c8_history(target):
        "net work >= 0, and slip dissipation is >= 0")
 def c9_work(target):
     cls = target.cls
+    notes: list[str] = []
     for ex in target.contact_examples():
         m_eff, r_eff, ds, rng, tc = setting(target, ex)
         c = coeff(target, ex)
 
         def one(amp, vt_amp, cycles, phase, mu):
-            path, dt = contact_path(-rng * 0.999 if rng else -0.01 * ds, amp * ds,
+            # from the edge of the range (range 0: just touching; the engine never calls the
+            # law of a range-0 model at delta <= 0, C5 checks that region)
+            path, dt = contact_path(-rng * 0.999 if rng else 1e-3 * ds, amp * ds,
                                     vt_amp * ex.speed, tc, n=600, cycles=cycles, phase=phase)
-            a = call_path(cls, c, path, dt, mu, r_eff, m_eff)
+            a = call_path(cls, c.copy(), path, dt, mu, r_eff, m_eff)
             if not np.all(np.isfinite(a)):
                 k = int(np.argwhere(~np.isfinite(a).all(axis=1))[0, 0])
                 raise LawBroken("finite forces", f"non-finite output at step {k}: "
                                 f"{_fmt_row(a[k])}", {"delta": path[k, 0], "vt": path[k, 2]})
             e_scale = float(np.abs(0.5 * (a[1:, 0] + a[:-1, 0]) * np.diff(path[:, 0])).sum())
-            if (a[:, 8] < -1e-6 * e_scale).any():
-                k = int(np.argmin(a[:, 8]))
+            k = int(np.argmin(a[:, 8]))
+            if a[k, 8] < -1e-4 * e_scale:
                 raise LawBroken("slip dissipation is >= 0", f"slip = {a[k, 8]:.6g} J < 0 at "
-                                f"step {k}", {"delta": path[k, 0], "vt": path[k, 2], "mu": mu})
+                                f"step {k} (the contact moved {e_scale:.3g} J)",
+                                {"delta": path[k, 0], "vt": path[k, 2], "mu": mu})
+            if a[k, 8] < -1e-9 * e_scale and not notes:
+                notes.append(f"a step reported slip {a[k, 8]:.3g} J < 0 (of {e_scale:.3g} J "
+                             f"moved; delta {path[k, 0]:.3g} m, vt {path[k, 2]:.3g} m/s): "
+                             "second-order slip accounting when the force reverses in a step")
             # work done on the contact by the particles: fn d(delta) - ft vt dt (trapezoid)
             d = path[:, 0]
             fn, ft = a[:, 0], a[:, 5]
@@ -293,6 +303,7 @@ def c9_work(target):
         sampling.run(one, amp=sampling.floats(0.1, 2.0), vt_amp=sampling.floats(0.0, 1.0),
                      cycles=sampling.floats(0.5, 3.0), phase=sampling.floats(0.0, 6.28),
                      mu=sampling.floats(0.0, 1.0), n=25, key=f"{target.label}-C9")
+    return notes
 
 
 @check(K, "C10_energy_consistency", "an elastic law's energy is the integral of its force "

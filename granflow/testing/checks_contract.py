@@ -128,9 +128,9 @@ def _annotated(f):
 
 
 def _round_trip(obj: BaseModel, what: str):
-    from granflow.config.loader import parse_yaml
-
     import yaml
+
+    from granflow.config.loader import parse_yaml
 
     data = obj.model_dump(mode="json")
     text = yaml.safe_dump(data, sort_keys=False)

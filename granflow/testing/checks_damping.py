@@ -1,3 +1,4 @@
+# ruff: noqa: B023 -- the sampled closures run inside the loop iteration that defines them
 """Damping-scheme checks: never adds energy, no effect at rest (direct calls and a run)."""
 from __future__ import annotations
 
@@ -68,7 +69,7 @@ def d2_rest(target):
        "dissipates (its dissipated energy never decreases; no kinetic energy created)",
        engine=True)
 def d3_run(target):
-    from granflow.testing.scenarios import Collision, build_sim, contact_scenario, run_collisions
+    from granflow.testing.scenarios import Collision, build_sim, contact_scenario
     from granflow.testing.targets import Target
 
     hooke = target.registry.get("contact_model", "hooke")

@@ -94,8 +94,8 @@ class PluginConformance:
         if "granflow_law" in metafunc.fixturenames and type(self).plugin is not None:
             t = type(self)._target()
             chks = checks_for(t.kind, type(self).select, type(self).engine)
-            metafunc.parametrize("granflow_law", [Case(t, c) for c in chks],
-                                 ids=[c.id for c in chks])
+            cs = [Case(t, c) for c in chks]
+            metafunc.parametrize("granflow_law", cs, ids=[c.id for c in cs])
 
     def test_law(self, granflow_law):
         granflow_law.run()

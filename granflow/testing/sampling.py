@@ -54,7 +54,19 @@ def _run_hypothesis(fn, n, spaces, shrink):
     def wrapped(**kw):
         fn(**kw)
 
-    wrapped()
+    try:
+        wrapped()
+    except Exception as exc:
+        if type(exc).__name__ not in ("Flaky", "FlakyFailure"):
+            raise
+        from granflow.testing.core import LawBroken
+
+        subs = getattr(exc, "exceptions", ()) or ()
+        first = str(subs[0]) if subs else str(exc)
+        raise LawBroken("deterministic (no hidden state)",
+                        "the same inputs gave a failure once and not when repeated, so the "
+                        "plugin keeps state between calls; first failure:\n      "
+                        + first.replace("\n", "\n      ")) from None
 
 
 def _run_numpy(fn, n, key, spaces):

@@ -14,8 +14,11 @@ dF_n/d(delta) = 3/2 K_n (PFC's damping uses the current tangent stiffness).
 
 Units: G in Pa, nu dimensionless, forces in N. The strain energy of the normal spring is
 2/5 A delta^(5/2); the shear spring's f_s^2/(2 k_s) is only approximate while k_s changes (an
-incremental Mindlin spring is not a potential). Sources: thesis sections 4.5.2 and 4.5.5,
-PHYSICS.md, PFC2D 3.1 manual (Hertz-Mindlin model). No tension: f_n = 0 at delta <= 0.
+incremental Mindlin spring is not a potential; PFC's can even give back more work than it took
+in a load-unload cycle, so by default the stored shear force is scaled by k_s,new/k_s,old when
+k_s drops, ``shear_force_scaling``, and the loss booked as slip). Sources: thesis sections
+4.5.2 and 4.5.5, PHYSICS.md, PFC2D 3.1 manual (Hertz-Mindlin model). No tension: f_n = 0 at
+delta <= 0.
 """
 from __future__ import annotations
 
@@ -29,8 +32,8 @@ from pydantic import BaseModel, ConfigDict, Field
 from granflow.laws.shear_spring import incremental_coulomb
 from granflow.plugin_api import ContactModel, ContactModelParams, HistoryField
 
-G, NU, RFAC, COULOMB_WITH_DASHPOT, DAMP_WHILE_SLIDING = range(5)
-H_FS = 0
+G, NU, RFAC, COULOMB_WITH_DASHPOT, DAMP_WHILE_SLIDING, SHEAR_SCALING = range(6)
+H_FS, H_KS = range(2)
 
 
 class HertzMaterial(BaseModel):
@@ -42,7 +45,8 @@ class HertzMaterial(BaseModel):
     kn_dt: float | None = Field(
         None, gt=0, description="particle stiffness for PFC's automatic t_crit = sqrt(m/k) only "
         "(Hertz has no fixed stiffness: give the tangent stiffness 3/2 K_n at the largest "
-        "expected overlap); without it t_crit is undefined and dt must be fixed",
+        "expected overlap); default: that of R~ = 1 m at delta = 1e-3 R~, conservative for "
+        "smaller particles",
         json_schema_extra={"unit": "N/m"})
 
 
@@ -55,6 +59,11 @@ class HertzParams(ContactModelParams):
         False, description="Coulomb limit on spring + dashpot normal force (PFC: spring only)")
     shear_dashpot_while_sliding: bool = Field(
         False, description="keep the shear dashpot active while sliding (PFC: off)")
+    shear_force_scaling: bool = Field(
+        True, description="when k_s drops (unloading), scale the stored shear force by "
+        "k_s,new/k_s,old so the incremental Mindlin spring cannot create energy (the loss is "
+        "booked as slip); false: exactly PFC, whose spring can return more work than it took "
+        "in load-unload cycles")
 
 
 @njit
@@ -75,8 +84,17 @@ def normal_force(delta, ddelta, r_eff, m_eff, c, h):
 @njit
 def tangential_force(vt, dt, ks, mu, fn_friction, fn_damp, ft_damp, c, h):
     fn_limit = fn_friction + fn_damp if c[COULOMB_WITH_DASHPOT] != 0.0 else fn_friction
-    return incremental_coulomb(vt, dt, ks, mu, fn_limit, ft_damp, h, H_FS,
-                               c[DAMP_WHILE_SLIDING] != 0.0)
+    loss = 0.0
+    ks_old = h[H_KS]
+    if c[SHEAR_SCALING] != 0.0 and 0.0 < ks < ks_old:
+        fs = h[H_FS]
+        scaled = fs * ks / ks_old
+        loss = 0.5 * (fs * fs - scaled * scaled) / ks
+        h[H_FS] = scaled
+    h[H_KS] = ks
+    ft, ftd, u, slip = incremental_coulomb(vt, dt, ks, mu, fn_limit, ft_damp, h, H_FS,
+                                           c[DAMP_WHILE_SLIDING] != 0.0)
+    return ft, ftd, u, slip + loss
 
 
 class Hertz(ContactModel):
@@ -85,8 +103,10 @@ class Hertz(ContactModel):
     name = "hertz"
     Params = HertzParams
     MaterialParams = HertzMaterial
-    history = (HistoryField("fs", "shear spring force along the tangent", "N", kind="tangential"),)
+    history = (HistoryField("fs", "shear spring force along the tangent", "N", kind="tangential"),
+               HistoryField("ks", "shear stiffness of the previous step", "N/m"))
     elastic = True
+    examples = ({"materials": [{"shear_modulus": 1e8, "poisson_ratio": 0.3}], "params": {}},)
     normal_force = normal_force
     tangential_force = tangential_force
 
@@ -99,12 +119,24 @@ class Hertz(ContactModel):
             nu = 0.5 * (mat_i.poisson_ratio + mat_j.poisson_ratio)
         # the engine passes r_eff = R_i R_j/(R_i + R_j) (ball-wall: R_ball); R~ = 2 r_eff / r_eff
         return np.array([g, nu, 1.0 if wall else 2.0, float(params.coulomb_with_dashpot),
-                         float(params.shear_dashpot_while_sliding)])
+                         float(params.shear_dashpot_while_sliding),
+                         float(params.shear_force_scaling)])
+
+    @classmethod
+    def analytic_collision(cls, coeff, m_eff, r_eff, speed):
+        from granflow.analysis.analytic import hertz_collision
+
+        return hertz_collision(hertz_constants(coeff, r_eff)["A"], m_eff, speed)
 
     @classmethod
     def particle_stiffness(cls, material: HertzMaterial) -> float:
-        # NaN when not given: t_crit is undefined for a law without a fixed stiffness
-        return float(material.kn_dt) if material.kn_dt is not None else math.nan
+        """``kn_dt`` if given, else the tangent stiffness 3/2 K_n = G sqrt(2 R~ delta)/(1 - nu)
+        of a reference contact with R~ = 1 m at delta = 1e-3 R~: the contract passes no radius,
+        and since t_crit ~ sqrt(m/k) scales with R this is conservative (a smaller dt than
+        needed) for particles smaller than a metre."""
+        if material.kn_dt is not None:
+            return float(material.kn_dt)
+        return material.shear_modulus * math.sqrt(2e-3) / (1.0 - material.poisson_ratio)
 
 
 def hertz_constants(coeff, r_eff: float) -> dict[str, float]:

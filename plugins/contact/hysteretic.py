@@ -106,6 +106,8 @@ def direct_to_itasca(kn_load: float, kn_unload: float) -> tuple[float, float]:
 def normal_force(delta, ddelta, r_eff, m_eff, c, h):
     kl = c[KL]
     ku = c[KU]
+    if delta <= 0.0:  # the engine ends the contact here (interaction range 0)
+        return 0.0, ku, c[KS], 0.0, 0.0
     dmax = h[H_DMAX]
     kn = ku
     if delta >= dmax:
@@ -153,6 +155,11 @@ class Hysteretic(ContactModel):
     MaterialParams = HystereticMaterial
     history = _HISTORY
     cohesive = True  # with tension allowed it pulls on the unloading line (delta > 0 only)
+    examples = (
+        {"materials": [{"kn_load": 1e6, "kn_unload": 2e6, "ks": 1e6}], "params": {}},
+        {"materials": [{"hys_knm": 1.5e6, "hys_dampn": 0.7, "ks": 1e6}],
+         "params": {"notension": True}},
+    )
     normal_force = normal_force
     tangential_force = tangential_force
 
@@ -163,6 +170,15 @@ class Hysteretic(ContactModel):
         return np.array([series(kli, klj), series(kui, kuj), series(mat_i.ks, mat_j.ks),
                          float(params.notension), float(params.coulomb_with_dashpot),
                          float(params.shear_dashpot_while_sliding)])
+
+    @classmethod
+    def analytic_collision(cls, coeff, m_eff, r_eff, speed):
+        from granflow.analysis.analytic import hysteretic_collision
+
+        out = hysteretic_collision(coeff[KL], coeff[KU], m_eff, coeff[NOTENSION] == 0.0, speed)
+        if not out["e_n"] > 0.0:
+            return None
+        return {"e_n": out["e_n"], "t_c": out["t_c"], "delta_max": out["delta_max"]}
 
     @classmethod
     def particle_stiffness(cls, material: HystereticMaterial) -> float:

@@ -124,6 +124,8 @@ def normal_force(delta, ddelta, r_eff, m_eff, c, h):
     k1 = c[K1]
     kc = c[KC]
     f0 = c[F0]
+    if delta <= 0.0:  # the contact breaks at delta = 0 (interaction range 0)
+        return 0.0, k1, c[KS], 0.0, 0.0
     dmax = h[H_DMAX]
     if delta >= dmax:
         h[H_DMAX] = delta
@@ -185,6 +187,11 @@ class Luding(ContactModel):
     MaterialParams = LudingMaterial
     history = _HISTORY
     cohesive = True
+    examples = (
+        {"materials": [{"k1": 1e6, "k2": 5e6, "kc": 1e6, "ks": 1e6}], "params": {}},
+        {"materials": [{"k1": 1e6, "k2": 2e6, "kc": 2e5, "ks": 1e6, "kp": 4e6}],
+         "params": {"f0": 0.5, "phi_f": 0.01}},
+    )
     normal_force = normal_force
     tangential_force = tangential_force
 
@@ -197,6 +204,19 @@ class Luding(ContactModel):
             series(mat_i.ks, mat_j.ks), series(kp_i, kp_j),
             params.phi_f if params.phi_f is not None else 0.0, params.f0,
             float(params.coulomb_with_dashpot), float(params.shear_dashpot_while_sliding)])
+
+    @classmethod
+    def analytic_collision(cls, coeff, m_eff, r_eff, speed):
+        from granflow.analysis.analytic import luding_collision
+
+        phi = float(coeff[PHI_F]) or None
+        out = luding_collision(coeff[K1], coeff[K2], coeff[KC], m_eff, speed, coeff[F0],
+                               kp=coeff[KP] if phi else None, phi_f=phi, r_eff=r_eff)
+        if out["stuck"]:
+            return None
+        # the f0 jump at contact start and end costs a first-order error in dt
+        return {"e_n": out["e_n"], "t_c": out["t_c"], "delta_max": out["delta_max"],
+                "rtol": 0.02 if coeff[F0] > 0 else 0.01}
 
     @classmethod
     def particle_stiffness(cls, material: LudingMaterial) -> float:

@@ -34,8 +34,11 @@ class MassViscousParams(PluginParams):
 @njit
 def dashpot(fn, ddelta, vt, kn, ks, m_eff, c):
     fd = m_eff * c[GAMMA_N] * ddelta
-    if c[NOTENSION] != 0.0 and fn + fd < 0.0:
-        fd = -fn
+    # notension: the dashpot may not pull (PFC); with a cohesive pull (fn < 0) it may not
+    # add to it either
+    floor = min(fn, 0.0)
+    if c[NOTENSION] != 0.0 and fn + fd < floor:
+        fd = floor - fn
     return fd, -m_eff * c[GAMMA_T] * vt
 
 

@@ -34,8 +34,11 @@ class ViscousParams(PluginParams):
 @njit
 def dashpot(fn, ddelta, vt, kn, ks, m_eff, c):
     fd = 2.0 * c[BETA_N] * math.sqrt(m_eff * kn) * ddelta
-    if c[NOTENSION] != 0.0 and fn + fd < 0.0:
-        fd = -fn
+    # notension: the dashpot may not pull (PFC); with a cohesive pull (fn < 0) it may not
+    # add to it either
+    floor = min(fn, 0.0)
+    if c[NOTENSION] != 0.0 and fn + fd < floor:
+        fd = floor - fn
     ft = -2.0 * c[BETA_S] * math.sqrt(m_eff * ks) * vt
     return fd, ft
 

@@ -1,0 +1,28 @@
+"""The model passes granflow's conformance suite and runs a config end to end."""
+from pathlib import Path
+
+from granflow_linear_cohesion.model import LinearCohesion
+
+from granflow.testing import ContactModelConformance
+
+EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "collision.yaml"
+
+
+class TestLinearCohesion(ContactModelConformance):
+    plugin = LinearCohesion
+
+
+def test_found_through_the_entry_point():
+    from granflow.plugin_api.registry import discover
+
+    reg = discover()
+    assert reg.get("contact_model", "linear_cohesion") is LinearCohesion
+    assert "granflow-linear-cohesion" in reg.origin[LinearCohesion]
+
+
+def test_example_config_runs_and_its_checks_pass():
+    from granflow.config import load_config
+    from granflow.experiment import run_experiment
+
+    res = run_experiment(load_config(EXAMPLE), None, echo=lambda *a: None, progress=False)
+    assert res.checks and res.passed, [c.detail for c in res.checks]
