@@ -36,6 +36,7 @@ import numpy as np  # noqa: E402
 from beds import lammps_equivalent_config, write_lammps_data  # noqa: E402
 
 SIZES = {"1k": 1, "10k": 10, "100k": 100, "1m": 1000}
+_ENV_AT_START = {k: v for k, v in os.environ.items() if k.startswith("OMP_")}
 
 
 def run_granflow(tiles: int, steps: int, warmup: int, threads: int) -> dict:
@@ -119,8 +120,14 @@ def run_lammps(workdir: Path, tag: str, steps: int, ranks: int) -> float | None:
     if ranks > 1:
         cmd = ["mpirun", "--allow-run-as-root", "--bind-to", "core", "-np", str(ranks), *cmd]
     logf = workdir / f"lmp_{tag}_{ranks}.txt"
+    # LAMMPS gets the environment granflow found, not the OpenMP settings granflow made for its
+    # own threads (a spinning wait policy would slow MPI ranks pinned to the same cores)
+    env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
+    env.update(_ENV_AT_START)
+    env["OMP_NUM_THREADS"] = "1"
     with open(logf, "w") as f:
-        subprocess.run(cmd, cwd=workdir / "run", stdout=f, stderr=subprocess.STDOUT, check=False)
+        subprocess.run(cmd, cwd=workdir / "run", stdout=f, stderr=subprocess.STDOUT, check=False,
+                       env=env)
     loops = re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+)",
                        logf.read_text())
     if len(loops) < 2:
