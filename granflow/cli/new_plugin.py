@@ -17,7 +17,7 @@ from pathlib import Path
 FILES = {
     "pyproject.toml": '''\
 [build-system]
-requires = ["setuptools>=68", "wheel"]
+requires = ["setuptools>=77", "wheel"]
 build-backend = "setuptools.build_meta"
 
 [project]
