@@ -123,13 +123,15 @@ def test_results_independent_of_thread_count():
         assert np.array_equal(a, b)
 
 
-def test_resort_keeps_the_physics_and_the_particle_numbers(monkeypatch):
+@pytest.mark.parametrize("rolling", [0.0, 0.2])
+def test_resort_keeps_the_physics_and_the_particle_numbers(monkeypatch, rolling):
     """Re-sorting by cell renumbers slots and contact lists without losing history: a run with
     it follows the run without it (up to summation rounding), in config numbering."""
     import random
 
     raw = bed_config(n=1100, width=0.4, duration=0.06)
     random.Random(3).shuffle(raw["particles"])  # memory order unrelated to space
+    raw["contact_model"]["rolling_friction"] = rolling  # its torque flips with the labels
     raw["diagnostics"] = [{"kind": "timeseries", "every_steps": 50,
                            "quantities": ["particle.7.x", "particle.7.vy"]}]
     finals = []

@@ -36,13 +36,15 @@ class Selection:
     wall_drivers: tuple[type, ...] = ()
     energy: bool = False
     events: bool = False
+    rolling: bool = False
     extra: dict = field(default_factory=dict, compare=False, hash=False)
 
     def describe(self) -> str:
         parts = [f"contact_model.{self.contact_model.name}"]
         parts += [f"damping.{d.name}" for d in self.dashpots + self.particle_dampings]
         parts += [f"wall_driver.{d.name}" for d in self.wall_drivers]
-        caps = [c for c, on in (("energy", self.energy), ("events", self.events)) if on]
+        caps = [c for c, on in (("energy", self.energy), ("events", self.events),
+                                ("rolling resistance", self.rolling)) if on]
         return " + ".join(parts) + (f" [{', '.join(caps)}]" if caps else "")
 
 
@@ -83,6 +85,7 @@ def render(sel: Selection) -> str:
     return kernel_template.TEMPLATE.format(
         description=sel.describe(), imports="\n".join(imports), energy=sel.energy,
         events=sel.events, parallel=not sel.events, loop="range" if sel.events else "prange",
+        rolling=sel.rolling, rolling_column=len(cm.history),
         dashpot_calls=block(dash), particle_damping_calls=block(pdamp),
         driver_calls=block(drivers))
 

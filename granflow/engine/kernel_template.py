@@ -27,23 +27,35 @@ from granflow.engine.energy import energy_pass as _energy_pass
 from granflow.engine.geometry import closest_on_segment as _closest
 from granflow.engine.layout import *  # noqa: F403
 from granflow.engine.neighbours import build_csr as _csr
+from granflow.laws.shear_spring import incremental_coulomb as _incremental
 from granflow.engine.neighbours import rebuild as _rebuild
 {imports}
 
 ENERGY = {energy}
 EVENTS = {events}
+ROLLING = {rolling}
+H_ROLL = {rolling_column}  # history column of the rolling torque (engine-owned, after the model's)
 NCHUNK = 256
 
 
 @njit(cache=True, error_model="numpy")
-def contact_forces(delta, ddelta, vt, r_eff, m_eff, c, h, mu, dt, dpc):
-    """Normal law, dashpots, tangential law: (fn, fn_damp, ft, ft_damp, energy, slip)."""
+def contact_forces(delta, ddelta, vt, wr, r_eff, m_eff, c, h, mu, mur, dt, dpc):
+    """Normal law, dashpots, tangential law, rolling resistance:
+    (fn, fn_damp, ft, ft_damp, rolling torque on i, energy, slip)."""
     fn, kn, ks, fn_fric, u_n = cm_normal(delta, ddelta, r_eff, m_eff, c, h)
     fn_d = 0.0
     ft_d = 0.0
 {dashpot_calls}
     ft, ft_d, u_t, slip = cm_tangential(vt, dt, ks, mu, fn_fric, fn_d, ft_d, c, h)
-    return fn, fn_d, ft, ft_d, u_n + u_t, slip
+    mr = 0.0
+    if ROLLING:
+        # elastic-plastic rolling spring on the relative spin wr = w_i - w_j, capped at
+        # mu_r R_r f_n (mur = mu_r R_r): the same incremental law as the shear spring
+        mr, _unused, u_r, slip_r = _incremental(wr, dt, 2.25 * kn * mur * mur, mur, fn, 0.0,
+                                                h, H_ROLL, False)
+        u_t += u_r
+        slip += slip_r
+    return fn, fn_d, ft, ft_d, mr, u_n + u_t, slip
 
 
 @njit(cache=True, error_model="numpy")
@@ -68,6 +80,7 @@ def pair_forces(pos, vel, omg, rad, mass, mat, p_i, p_j, p_sh, p_act, p_hist, p_
     npairs = sim_i[I_NPAIRS]
     t = sim_f[F_T]
     dt = sim_f[F_DT]
+    mur = sim_f[F_MU_ROLL]
     for c in {loop}(NCHUNK):
         strain = 0.0
         n_act = 0
@@ -85,6 +98,7 @@ def pair_forces(pos, vel, omg, rad, mass, mat, p_i, p_j, p_sh, p_act, p_hist, p_
                 pf[k, 0] = 0.0
                 pf[k, 1] = 0.0
                 pf[k, 2] = 0.0
+                pf[k, 3] = 0.0
                 if p_act[k]:
                     if EVENTS:
                         _ev.record(ev, sim_i, 1, 0, i, j, t, p_nrm[k, 0], p_nrm[k, 1],
@@ -111,8 +125,9 @@ def pair_forces(pos, vel, omg, rad, mass, mat, p_i, p_j, p_sh, p_act, p_hist, p_
             vt = -dvx * ny + dvy * nx - (rad[i] * omg[i] + rad[j] * omg[j])
             m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
             r_eff = rad[i] * rad[j] / rsum
-            fn, fn_d, ft, ft_d, u, slip = contact_forces(
-                rsum - dist, -vn, vt, r_eff, m_eff, cm_c[mi, mj], p_hist[k], mu_t[mi, mj], dt, dpc)
+            fn, fn_d, ft, ft_d, mr, u, slip = contact_forces(
+                rsum - dist, -vn, vt, omg[i] - omg[j], r_eff, m_eff, cm_c[mi, mj], p_hist[k],
+                mu_t[mi, mj], mur * r_eff, dt, dpc)
             fnt = fn + fn_d
             ftt = ft + ft_d
             if fnt > 0.0:
@@ -120,6 +135,7 @@ def pair_forces(pos, vel, omg, rad, mass, mat, p_i, p_j, p_sh, p_act, p_hist, p_
             pf[k, 0] = fnt * nx - ftt * ny
             pf[k, 1] = fnt * ny + ftt * nx
             pf[k, 2] = ftt
+            pf[k, 3] = mr
             strain += u
             if ENERGY:
                 chunk[c, 3] += slip
@@ -145,6 +161,7 @@ def particle_pass(pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix, pos_ref
     n = pos.shape[0]
     t = sim_f[F_T]
     dt = sim_f[F_DT]
+    mur = sim_f[F_MU_ROLL]
     gx = sim_f[F_GX]
     gy = sim_f[F_GY]
     for c in {loop}(NCHUNK):
@@ -161,10 +178,14 @@ def particle_pass(pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix, pos_ref
                 fx -= pf[k, 0]
                 fy -= pf[k, 1]
                 tq -= rad[i] * pf[k, 2]
+                if ROLLING:
+                    tq -= pf[k, 3]
             for k in range(istart[i], istart[i + 1]):
                 fx += pf[k, 0]
                 fy += pf[k, 1]
                 tq -= rad[i] * pf[k, 2]
+                if ROLLING:
+                    tq += pf[k, 3]
             # -- ball-wall contacts of particle i
             for k in range(wstart[i], wstart[i + 1]):
                 w = q_w[k]
@@ -200,9 +221,9 @@ def particle_pass(pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix, pos_ref
                 dvy = vel[i, 1] - wvel[w, 1]
                 vn = dvx * nx + dvy * ny
                 vt = -dvx * ny + dvy * nx - rad[i] * omg[i]
-                fn, fn_d, ft, ft_d, u, slip = contact_forces(
-                    rad[i] - dist, -vn, vt, rad[i], mass[i], cm_wc[mi, mw], q_hist[k],
-                    mu_wt[mi, mw], dt, dpc)
+                fn, fn_d, ft, ft_d, mr, u, slip = contact_forces(
+                    rad[i] - dist, -vn, vt, omg[i], rad[i], mass[i], cm_wc[mi, mw], q_hist[k],
+                    mu_wt[mi, mw], mur * rad[i], dt, dpc)
                 fnt = fn + fn_d
                 ftt = ft + ft_d
                 if fnt > 0.0:
@@ -210,6 +231,8 @@ def particle_pass(pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix, pos_ref
                 fx += fnt * nx - ftt * ny
                 fy += fnt * ny + ftt * nx
                 tq -= rad[i] * ftt
+                if ROLLING:
+                    tq += mr
                 strain += u
                 if ENERGY:
                     chunk[c, 3] += slip

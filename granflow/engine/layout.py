@@ -17,7 +17,8 @@ F_PY_HI = 8
 F_RANGE = 9        # largest interaction range beyond touching (m)
 F_RMAX = 10        # largest particle radius (m)
 F_STRAIN = 11      # elastic energy stored in contacts at the last force evaluation (J)
-N_SIM_F = 12
+F_MU_ROLL = 12     # rolling-resistance coefficient mu_r (0: off)
+N_SIM_F = 13
 
 # sim_i: int64 scalars
 I_STEP = 0         # steps done

@@ -24,6 +24,7 @@ from granflow.engine.layout import (
     ES_KINETIC,
     ES_STRAIN,
     F_DT,
+    F_MU_ROLL,
     F_GX,
     F_GY,
     F_PX_HI,
@@ -96,6 +97,7 @@ class Simulation:
             wall_drivers=tuple(driver_classes),
             energy="energy" in needs,
             events="contact_events" in needs,
+            rolling=cfg.contact_model.rolling_friction > 0.0,
         )
         self.material_names = list(cfg.materials)
         self._law_materials = {
@@ -103,12 +105,14 @@ class Simulation:
             for name, m in cfg.materials.items()
         }
         n_segments = sum(len(w.points) - 1 for w in cfg.walls)
-        self.state = st = EngineState(len(cfg.particles), n_segments, len(self.law.history),
+        # history: the contact model's columns, then the engine's rolling torque if enabled
+        width = len(self.law.history) + (1 if self.selection.rolling else 0)
+        self.state = st = EngineState(len(cfg.particles), n_segments, width,
                                       energy=self.selection.energy, events=self.selection.events)
         self._build_particles()
         self._build_walls(driver_classes)
         self.tables = self._build_tables()
-        st.hist_init[:] = [h.initial for h in self.law.history]
+        st.hist_init[: len(self.law.history)] = [h.initial for h in self.law.history]
         self.dt = self._time_step()
         integ = cfg.integration
         self.n_steps = integ.steps if integ.steps is not None else max(1, round(integ.duration / self.dt))
@@ -218,6 +222,7 @@ class Simulation:
         st, cfg = self.state, self.cfg
         f, i = st.sim_f, st.sim_i
         f[F_DT] = self.dt
+        f[F_MU_ROLL] = cfg.contact_model.rolling_friction
         f[F_GX], f[F_GY] = cfg.gravity
         r_min = float(st.rad.min())
         self.skin = cfg.integration.skin or 0.2 * r_min
@@ -280,6 +285,8 @@ class Simulation:
         # swapping the labels flips the normal and the tangent together: the local-frame
         # history (normal and tangential force components) is unchanged, the image shift flips
         p["sh"][:n][swap] *= -1.0
+        if self.selection.rolling:  # the rolling torque acts on i: it flips with the labels
+            p["hist"][:n, -1][swap] *= -1.0
         if p["nrm"].shape[1]:
             p["nrm"][:n][swap] *= -1.0
         order = np.lexsort((hi, lo))

@@ -88,7 +88,7 @@ class EngineState:
         self.cell_head = np.zeros(max(64, 2 * n), np.int64)
         self.cell_next = np.zeros(n, np.int64)
         self.hist_init = np.zeros(history_width)
-        self.pf = np.zeros((cap, 3))  # per-pair force on i (fx, fy) and tangential force
+        self.pf = np.zeros((cap, 4))  # per pair: force on i (fx, fy), tangential force, rolling torque
         self.istart = np.zeros(n + 1, np.int64)
         self.jstart = np.zeros(n + 1, np.int64)
         self.jlist = np.zeros(cap, np.int64)
@@ -105,7 +105,7 @@ class EngineState:
         cap = max(int(needed * 1.3) + 16, int(len(self.pairs["i"]) * 1.5))
         self.pairs = _grown(self.pairs, cap)
         self.spairs = _grown(self.spairs, cap)
-        self.pf = np.zeros((cap, 3))
+        self.pf = np.zeros((cap, 4))
         self.jlist = np.zeros(cap, np.int64)
 
     def grow_wall_pairs(self, needed: int) -> None:

@@ -56,6 +56,11 @@ class ContactModelParams(PluginParams):
         "min",
         description="How two surfaces' friction coefficients combine; PFC uses the minimum.",
     )
+    rolling_friction: float = Field(
+        0.0, ge=0, description="rolling-resistance coefficient mu_r (0: off). The engine adds "
+        "an elastic-plastic rolling torque (Ai et al. 2011): M_r += -k_r (w_i - w_j) dt, "
+        "|M_r| <= mu_r R_r f_n, k_r = 2.25 k_n mu_r^2 R_r^2, R_r the reduced radius",
+        json_schema_extra={"unit": "1"})
 
 
 @dataclass(frozen=True)
