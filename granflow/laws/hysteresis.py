@@ -21,6 +21,37 @@ from __future__ import annotations
 
 from numba import njit
 
+from granflow.laws.shear_spring import incremental_coulomb
+from granflow.plugin_api.kinds import HistoryField
+
+# history columns of the models built on this helper (the first six, in this order)
+H_FS, H_DMAX, H_DPREV, H_FPREV, H_UPREV, H_DISS = range(6)
+
+
+def history_fields(delta_max_description: str) -> tuple[HistoryField, ...]:
+    """The history layout shared by these models: shear force, largest overlap, and the
+    previous step's overlap, force and strain energy plus this step's loss (bookkeeping)."""
+    return (
+        HistoryField("fs", "shear spring force along the tangent", "N", kind="tangential"),
+        HistoryField("delta_max", delta_max_description, "m"),
+        HistoryField("delta_prev", "overlap at the previous step (energy bookkeeping)", "m"),
+        HistoryField("f_prev", "normal force at the previous step (energy bookkeeping)", "N"),
+        HistoryField("u_prev", "strain energy at the previous step (energy bookkeeping)", "J"),
+        HistoryField("dissipated", "normal-law dissipation of this step, consumed by the "
+                     "tangential law", "J"),
+    )
+
+
+@njit
+def coulomb_with_losses(vt, dt, ks, mu, fn_friction, fn_damp, ft_damp, h, with_dashpot,
+                        damp_while_sliding):
+    """The incremental Coulomb shear spring (column H_FS), its slip plus the normal law's loss
+    booked in column H_DISS returned as the step's dissipation."""
+    fn_limit = fn_friction + fn_damp if with_dashpot else fn_friction
+    ft, ftd, u, slip = incremental_coulomb(vt, dt, ks, mu, fn_limit, ft_damp, h, H_FS,
+                                           damp_while_sliding)
+    return ft, ftd, u, slip + take(h, H_DISS)
+
 
 @njit
 def book(delta, f, u, f_entry, h, col_prev_delta, col_prev_f, col_prev_u, col_diss):

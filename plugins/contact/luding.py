@@ -42,13 +42,20 @@ import numpy as np
 from numba import njit
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from granflow.laws.hysteresis import book, take
+from granflow.laws.hysteresis import (
+    H_DISS,
+    H_DMAX,
+    H_DPREV,
+    H_FPREV,
+    H_UPREV,
+    book,
+    coulomb_with_losses,
+    history_fields,
+)
 from granflow.laws.mixing import series
-from granflow.laws.shear_spring import incremental_coulomb
-from granflow.plugin_api import ContactModel, ContactModelParams, HistoryField
+from granflow.plugin_api import ContactModel, ContactModelParams
 
 K1, K2, KC, KS, KP, PHI_F, F0, COULOMB_WITH_DASHPOT, DAMP_WHILE_SLIDING = range(9)
-H_FS, H_DMAX, H_DPREV, H_FPREV, H_UPREV, H_DISS = range(6)
 
 
 class LudingMaterial(BaseModel):
@@ -162,21 +169,11 @@ def normal_force(delta, ddelta, r_eff, m_eff, c, h):
 
 @njit
 def tangential_force(vt, dt, ks, mu, fn_friction, fn_damp, ft_damp, c, h):
-    fn_limit = fn_friction + fn_damp if c[COULOMB_WITH_DASHPOT] != 0.0 else fn_friction
-    ft, ftd, u, slip = incremental_coulomb(vt, dt, ks, mu, fn_limit, ft_damp, h, H_FS,
-                                           c[DAMP_WHILE_SLIDING] != 0.0)
-    return ft, ftd, u, slip + take(h, H_DISS)
+    return coulomb_with_losses(vt, dt, ks, mu, fn_friction, fn_damp, ft_damp, h,
+                               c[COULOMB_WITH_DASHPOT] != 0.0, c[DAMP_WHILE_SLIDING] != 0.0)
 
 
-_HISTORY = (
-    HistoryField("fs", "shear spring force along the tangent", "N", kind="tangential"),
-    HistoryField("delta_max", "largest overlap (lowered on the adhesive branch)", "m"),
-    HistoryField("delta_prev", "overlap at the previous step (energy bookkeeping)", "m"),
-    HistoryField("f_prev", "normal force at the previous step (energy bookkeeping)", "N"),
-    HistoryField("u_prev", "strain energy at the previous step (energy bookkeeping)", "J"),
-    HistoryField("dissipated", "normal-law dissipation of this step, consumed by the "
-                 "tangential law", "J"),
-)
+_HISTORY = history_fields("largest overlap (lowered on the adhesive branch)")
 
 
 class Luding(ContactModel):
