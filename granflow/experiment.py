@@ -49,7 +49,7 @@ def contact_table(sim: Simulation) -> tuple[list[str], list[str]]:
     pairs += [(a, w, True) for a in used for w in wall_used]
     for a, b, wall in pairs:
         coeff = sim.coeff["wall" if wall else "ball"][a, b]
-        mu = sim.coeff["mu_wall" if wall else "mu"][a, b]
+        mu = sim.coeff["mu"][a, b]
         m_eff = m_min[a] if wall else m_min[a] * m_min[b] / (m_min[a] + m_min[b])
         label = f"{names[a]} - {names[b]} (wall)" if wall else f"{names[a]} - {names[b]}"
         lin = sim.law.linear_stiffness(coeff)

@@ -16,7 +16,7 @@ import importlib.util
 import os
 import sys
 import textwrap
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numba
@@ -37,7 +37,6 @@ class Selection:
     energy: bool = False
     events: bool = False
     rolling: bool = False
-    extra: dict = field(default_factory=dict, compare=False, hash=False)
 
     def describe(self) -> str:
         parts = [f"contact_model.{self.contact_model.name}"]

@@ -58,7 +58,7 @@ def wrap_positions(pos, sim_f, sim_i):
 
 
 @njit
-def _grid_axis(coord, periodic, lo_p, hi_p, cutoff, n_active):
+def _grid_axis(coord, periodic, lo_p, hi_p, cutoff):
     """Origin, cell size and cell count along one axis."""
     if periodic:
         length = hi_p - lo_p
@@ -83,8 +83,8 @@ def build_cells(pos, cutoff, cell_head, cell_next, sim_f, sim_i):
     n = pos.shape[0]
     per_x = sim_i[I_PER_X] != 0
     per_y = sim_i[I_PER_Y] != 0
-    x0, hx, nx = _grid_axis(pos[:, 0], per_x, sim_f[F_PX_LO], sim_f[F_PX_HI], cutoff, n)
-    y0, hy, ny = _grid_axis(pos[:, 1], per_y, sim_f[F_PY_LO], sim_f[F_PY_HI], cutoff, n)
+    x0, hx, nx = _grid_axis(pos[:, 0], per_x, sim_f[F_PX_LO], sim_f[F_PX_HI], cutoff)
+    y0, hy, ny = _grid_axis(pos[:, 1], per_y, sim_f[F_PY_LO], sim_f[F_PY_HI], cutoff)
     if (per_x and nx < 3) or (per_y and ny < 3):
         sim_i[I_STATUS] = STATUS_BOX_TOO_SMALL
         return x0, hx, -1, y0, hy, ny

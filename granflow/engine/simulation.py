@@ -202,8 +202,9 @@ class Simulation:
                 raise ValueError(f"contact model '{self.law.name}' declared a negative range")
         dpc = _padded([c.pack(p) for c, p in self.dashpots])
         pdc = _padded([c.pack(p) for c, p in self.particle_dampings])
-        self.coeff = {"ball": cm_c, "wall": cm_wc, "mu": mu_t, "mu_wall": mu_t.copy()}
-        return (cm_c, cm_wc, mu_t, mu_t.copy(), rng_t, rng_wt, dpc, pdc, self.driver_coeff)
+        self.coeff = {"ball": cm_c, "wall": cm_wc, "mu": mu_t}
+        # one friction table serves ball-ball and ball-wall pairs (the same combination rule)
+        return (cm_c, cm_wc, mu_t, mu_t, rng_t, rng_wt, dpc, pdc, self.driver_coeff)
 
     def critical_timestep(self) -> float:
         """PFC's t_crit = min over particles of sqrt(m / k_particle) (s)."""
