@@ -10,7 +10,9 @@ from pathlib import Path
 
 from granflow.config.expressions import ExpressionError, evaluate
 from granflow.config.loader import dump_yaml
-from granflow.engine.simulation import Simulation
+from granflow.engine.layout import FIX_REMOVED
+from granflow.engine.simulation import RunInterrupted, Simulation
+from granflow.io import checkpoint
 from granflow.io.hdf5 import RunWriter
 
 MIN_STEPS_PER_CONTACT = 20
@@ -164,11 +166,23 @@ def _hms(seconds: float) -> str:
 
 
 def run_experiment(cfg, out_path: str | Path | None = None, echo=print,
-                   progress: bool = True) -> RunResult:
-    sim = Simulation(cfg)
+                   progress: bool = True, resume=None) -> RunResult:
+    """Run (or, with ``resume`` = a loaded checkpoint of this config, continue) one experiment.
+
+    With an output file, the complete state is checkpointed beside it (<stem>.checkpoint.h5)
+    every ``output.checkpoint_every`` s of wall time, on Ctrl-C and at the end; the final one
+    is what ``start_from`` and ``--resume`` read."""
+    sim = Simulation(cfg, restore=resume)
     st = sim.state
-    echo(f"granflow run: {cfg.title or 'untitled'}")
+    echo(f"granflow run: {cfg.title or 'untitled'}" + (f" (resumed at step {sim.step}, "
+                                                       f"t = {sim.time:.6g} s)" if resume else ""))
     echo(f"  {len(st.pos)} particles, {len(st.wa)} wall segments; kernel {sim.selection.describe()}")
+    if sim.generation is not None:
+        echo(f"  generated: {sim.generation.summary()}")
+    if cfg.start_from is not None and resume is None:
+        echo(f"  started from {cfg.start_from.checkpoint}: contacts with history "
+             f"{'kept' if sim.adopted_contacts else 'reset (another contact model)'}, walls "
+             f"{'as saved' if sim.adopted_walls else 'from this config (segments differ)'}")
     t_crit = sim.critical_timestep()
     how = "fixed" if cfg.integration.dt != "auto" else f"auto = {cfg.integration.safety} x t_crit"
     echo(f"  dt {sim.dt:.4g} s ({how}; t_crit = sqrt(m_min/k) = {t_crit:.4g} s), "
@@ -183,31 +197,71 @@ def run_experiment(cfg, out_path: str | Path | None = None, echo=print,
          f"{time.perf_counter() - t0:.2f} s"
          + ("" if sim.compile_cached else " (cached for next time)"))
     writer = None
+    ckpt_path = None
     if out_path:
-        writer = RunWriter(out_path, dump_yaml(cfg), sim.registry.manifest(),
-                           kernel=sim.selection.describe(), dt=sim.dt, n_steps=sim.n_steps)
-        writer.walls(st.wa, st.wb, sim.segment_wall)
+        if resume is not None:
+            writer = RunWriter.reopen(out_path, resume.python["snapshots"])
+        else:
+            writer = RunWriter(out_path, dump_yaml(cfg), sim.registry.manifest(),
+                               kernel=sim.selection.describe(), dt=sim.dt, n_steps=sim.n_steps)
+            writer.walls(st.wa, st.wb, sim.segment_wall)
+        ckpt_path = checkpoint.path_for(out_path)
     sim.out = writer
+
+    def save_checkpoint(s: Simulation, finished: bool = False) -> None:
+        if ckpt_path is not None:
+            checkpoint.save(s, ckpt_path, finished=finished, output=out_path)
+
     bar = Progress() if progress else None
+    if bar and resume is not None:
+        bar.step0 = sim.step
     t_run = time.perf_counter()
+    step0 = sim.step
+    interrupted = None
     try:
-        sim.run(progress=bar, progress_every=cfg.output.progress_every)
+        sim.run(progress=bar, progress_every=cfg.output.progress_every,
+                checkpoint=save_checkpoint if ckpt_path else None,
+                checkpoint_every=cfg.output.checkpoint_every)
+    except RunInterrupted as exc:
+        interrupted = exc
     finally:
         if bar:
             bar.close()
         measured = final_state(sim)
+        measured["run.steps"] = float(sim.step)
+        measured["run.stopped_early"] = float(sim.stop_reason is not None)
+        measured["run.removed"] = float(((st.fix & FIX_REMOVED) != 0).sum())
         for d in sim.diagnostics:
             measured.update(d.measured())
+        for d in sim.diagnostics:  # also without an output file (e.g. pictures' animation)
+            d.finish(sim, writer)
         if writer is not None:
-            for d in sim.diagnostics:
-                d.finish(sim, writer)
-            writer.summary(measured, wall_seconds=sim.wall_seconds)
+            writer.walls(st.wa, st.wb, sim.segment_wall)
+            writer.summary(measured, wall_seconds=sim.wall_seconds,
+                           stop_reason=sim.stop_reason or "", interrupted=interrupted is not None)
             writer.close()
+    if interrupted is not None:
+        echo(f"  {interrupted}")
+        if ckpt_path is not None:
+            echo(f"  checkpoint written: {ckpt_path}")
+            echo(f"  resume with: granflow run --resume {ckpt_path}")
+        else:
+            echo("  no output file, so no checkpoint: give -o OUT.h5 to be able to resume")
+        raise interrupted
+    save_checkpoint(sim, finished=True)
     total = time.perf_counter() - t_run
-    rate = sim.n_steps / sim.wall_seconds if sim.wall_seconds else math.inf
-    echo(f"  done: {sim.n_steps} steps in {total:.2f} s wall time ({sim.n_steps / total:.3g} "
+    steps = sim.step - step0
+    rate = steps / sim.wall_seconds if sim.wall_seconds else math.inf
+    echo(f"  done: {steps} steps in {total:.2f} s wall time ({steps / total:.3g} "
          f"steps/s overall); kernel {sim.wall_seconds:.2f} s ({rate:.3g} steps/s, "
          f"{rate * len(st.pos):.3g} particle-steps/s on {sim.threads} thread(s))")
+    if measured["run.removed"]:
+        echo(f"  {measured['run.removed']:.0f} particles fell below domain.sink_y = "
+             f"{cfg.domain.sink_y:g} m and were removed")
+    if sim.stop_reason is not None:
+        echo(f"  stopped before the time limit: {sim.stop_reason}")
+    elif any(getattr(d.params, "stop_below", None) is not None for d in sim.diagnostics):
+        echo(f"  time limit reached (t = {sim.time:.6g} s) before the stop criterion was met")
     for d in sim.diagnostics:
         for line in d.report():
             echo("  " + line)
@@ -218,5 +272,22 @@ def run_experiment(cfg, out_path: str | Path | None = None, echo=print,
             echo(f"    [{'PASS' if c.passed else 'FAIL'}] {c.label}: measured {c.measured:.6g}, "
                  f"expected {c.expected:.6g}; {c.detail}")
     if out_path:
-        echo(f"  output: {out_path}")
+        echo(f"  output: {out_path}" + (f" (final state: {ckpt_path})" if ckpt_path else ""))
     return result
+
+
+def resume_experiment(checkpoint_path: str | Path, echo=print, progress: bool = True,
+                      threads: int | None = None) -> RunResult:
+    """Continue an interrupted run from its checkpoint, into the same output file."""
+    from granflow.config.loader import parse_yaml, validate
+
+    saved = checkpoint.load(checkpoint_path)
+    if saved.finished:
+        raise checkpoint.CheckpointError(f"{checkpoint_path}: this run finished (step "
+                                         f"{saved.meta['step']}); nothing to resume")
+    raw = parse_yaml(saved.meta["config_yaml"])
+    if threads is not None:
+        raw["threads"] = threads
+    cfg = validate(raw, str(checkpoint_path))
+    out = saved.meta["output"] or None
+    return run_experiment(cfg, out, echo=echo, progress=progress, resume=saved)

@@ -27,17 +27,25 @@ def granflow_damping_schemes():
 @hookimpl
 def granflow_wall_drivers():
     from granflow_plugins.walls.constant import ConstantVelocity
+    from granflow_plugins.walls.pulsed import Pulsed
+    from granflow_plugins.walls.servo import Servo
     from granflow_plugins.walls.sinusoidal import Sinusoidal
 
-    return [Sinusoidal, ConstantVelocity]
+    return [Sinusoidal, Pulsed, ConstantVelocity, Servo]
 
 
 @hookimpl
 def granflow_diagnostics():
     from granflow_plugins.diagnostics.collisions import CollisionRecorder
     from granflow_plugins.diagnostics.energy import EnergyBalance
+    from granflow_plugins.diagnostics.flow import Flow
+    from granflow_plugins.diagnostics.pictures import Pictures
+    from granflow_plugins.diagnostics.porosity import Porosity
     from granflow_plugins.diagnostics.python_hook import PythonHook
     from granflow_plugins.diagnostics.snapshots import Snapshots
     from granflow_plugins.diagnostics.timeseries import TimeSeries
+    from granflow_plugins.diagnostics.unbalanced import UnbalancedForce
+    from granflow_plugins.diagnostics.wall_forces import WallForces
 
-    return [EnergyBalance, CollisionRecorder, TimeSeries, Snapshots, PythonHook]
+    return [EnergyBalance, CollisionRecorder, TimeSeries, Snapshots, PythonHook, Flow,
+            WallForces, Porosity, UnbalancedForce, Pictures]

@@ -9,7 +9,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from granflow.config import ConfigError, load_config, validate
-from granflow.engine.simulation import Simulation
 from tests.conftest import CONFIGS, two_balls
 
 BASE = two_balls()
@@ -137,12 +136,30 @@ def test_physical_values_accepted(mu, beta):
     assert cfg.materials["ball"].friction == mu
 
 
-def test_every_shipped_config_validates_and_runs():
-    """A config that passes `granflow validate` must run (a few steps of each)."""
-    paths = sorted(CONFIGS.rglob("*.yaml"))
+def test_every_shipped_config_validates_and_runs(tmp_path):
+    """A config that passes `granflow validate` must run (a few steps of each). Fragments
+    (leading underscore) and sweep files are not run configs; configs that start from another
+    run's saved state run after it, from its checkpoint (written here into tmp_path)."""
+    from granflow.config.loader import read_yaml
+    from granflow.experiment import run_experiment
+    from granflow.io import checkpoint
+
+    paths = [p for p in sorted(CONFIGS.rglob("*.yaml"))
+             if not p.name.startswith("_") and "sweeps" not in p.parts]
     assert paths
-    for p in paths:
-        cfg = load_config(p, ["integration.duration=null", "integration.steps=50"])
-        sim = Simulation(cfg)
-        sim.run()
-        assert sim.step == 50, p
+    later = [p for p in paths if "start_from" in read_yaml(p)]
+    written: dict[str, str] = {}
+    for k, p in enumerate([p for p in paths if p not in later] + later):
+        over = ["integration.duration=null", "integration.steps=50",
+                f"output.path={tmp_path / f'{k}.h5'}"]
+        raw = read_yaml(p)
+        if "start_from" in raw:
+            ckpt = raw["start_from"]["checkpoint"]
+            assert ckpt in written, f"{p}: nothing shipped writes {ckpt}"
+            over.append(f"start_from.checkpoint={written[ckpt]}")
+        cfg = load_config(p, over)
+        res = run_experiment(cfg, cfg.output.path, echo=lambda *a: None, progress=False)
+        assert res.sim.step == 50 or res.sim.stop_reason, p
+        original = read_yaml(p).get("output", {}).get("path")
+        if original:
+            written[str(checkpoint.path_for(original))] = str(checkpoint.path_for(cfg.output.path))

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 from granflow.config.loader import ConfigError, load_config
 
@@ -19,7 +20,15 @@ def main(args) -> int:
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    n = len(cfg.particles)
-    print(f"{args.config}: valid ({n} particles, {len(cfg.walls)} walls, contact model "
+    if cfg.generate is not None:
+        src = f"particles generated in '{cfg.generate.region}' at porosity {cfg.generate.porosity}"
+    elif cfg.start_from is not None:
+        src = f"particles from {cfg.start_from.checkpoint}"
+        if not Path(cfg.start_from.checkpoint).exists():
+            print(f"warning: start_from.checkpoint '{cfg.start_from.checkpoint}' does not exist "
+                  "yet (run the config that writes it first)", file=sys.stderr)
+    else:
+        src = f"{len(cfg.particles)} particles"
+    print(f"{args.config}: valid ({src}, {len(cfg.all_walls())} walls, contact model "
           f"'{cfg.contact_model.kind}')")
     return 0

@@ -45,8 +45,14 @@ def parse_yaml(text: str):
     return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
 
 
-def read_yaml(path: str | Path) -> dict:
-    text = Path(path).read_text()
+def read_yaml(path: str | Path, _seen: tuple[Path, ...] = ()) -> dict:
+    """A config file as a mapping; ``extends: other.yaml`` (relative to this file) first reads
+    that file and merges this one over it (mappings key by key, everything else replaced), so
+    a variant lists only what it changes."""
+    path = Path(path)
+    if not path.exists():
+        raise ConfigError([f"no such config file: {path}"], str(path))
+    text = path.read_text()
     try:
         data = parse_yaml(text)
     except yaml.YAMLError as exc:
@@ -57,7 +63,27 @@ def read_yaml(path: str | Path) -> dict:
     if not isinstance(data, dict):
         raise ConfigError([f"the top level must be a mapping of keys, got {type(data).__name__}"],
                           str(path))
-    return data
+    base = data.pop("extends", None)
+    if base is None:
+        return data
+    if not isinstance(base, str):
+        raise ConfigError([f"extends: expected a file name, got {base!r}"], str(path))
+    base_path = (path.parent / base).resolve()
+    if base_path in _seen or base_path == path.resolve():
+        raise ConfigError([f"extends: '{base}' extends itself (through "
+                           f"{' -> '.join(p.name for p in _seen)})"], str(path))
+    return merge(read_yaml(base_path, (*_seen, path.resolve())), data)
+
+
+def merge(base: dict, over: dict) -> dict:
+    """``over`` merged onto ``base``: mappings recursively, other values replaced."""
+    out = copy.deepcopy(base)
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = merge(out[k], v)
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
 
 
 def apply_overrides(raw: dict, overrides: list[str]) -> dict:
@@ -200,7 +226,15 @@ def validate(raw: dict, source: str = "config"):
     try:
         cfg = model.model_validate(raw)
     except ValidationError as exc:
-        raise ConfigError(format_errors(exc, model, raw), source) from None
+        problems = format_errors(exc, model, raw)
+        # the cross-section checks only run on valid sections; the particle source can be
+        # checked on the raw mapping already, so it is reported with the other errors
+        sources = [k for k in ("particles", "generate", "start_from") if raw.get(k)]
+        if len(sources) != 1 and not any(p.startswith("particles: give exactly one")
+                                         for p in problems):
+            problems.append("particles: give exactly one of particles (a list), generate or "
+                            f"start_from (got: {', '.join(sources) or 'none'})")
+        raise ConfigError(problems, source) from None
     problems = check_initial_overlaps(cfg)
     if problems:
         raise ConfigError(problems, source)

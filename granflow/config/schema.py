@@ -15,6 +15,8 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from granflow.geometry.generate import GenerateSpec
+from granflow.geometry.hopper import HopperGeometry
 from granflow.plugin_api.registry import Registry, get_registry
 
 
@@ -27,6 +29,11 @@ class Domain(Strict):
         None, description="periodic interval [xlo, xhi) in x (m); none: open")
     periodic_y: tuple[float, float] | None = Field(
         None, description="periodic interval [ylo, yhi) in y (m); none: open")
+    sink_y: float | None = Field(
+        None, description="particles whose centre falls below this height (m) are removed: "
+        "frozen where they are (all velocity components fixed at 0) and out of the neighbour "
+        "search, so particles that left a hopper cost nothing (flow counts still see them); "
+        "their kinetic energy leaves the energy balance", json_schema_extra={"unit": "m"})
 
     @model_validator(mode="after")
     def _ordered(self):
@@ -83,6 +90,8 @@ class Wall(Strict):
                     "n-1 segments sharing it)")
     points: list[tuple[float, float]] = Field(min_length=2, description="polyline vertices (m)")
     material: str = Field(description="name of a material")
+    groups: list[str] = Field(default_factory=list, description="group names (drivers, events "
+                              "and diagnostics may name a group instead of listing wall ids)")
     velocity: tuple[float, float] = Field((0.0, 0.0), description="constant velocity (m/s)")
     remove_at: float | None = Field(None, ge=0, description="time the wall is removed (s)")
 
@@ -119,6 +128,28 @@ class Integration(Strict):
 class Output(Strict):
     path: str | None = Field(None, description="HDF5 output file (the CLI's -o overrides it)")
     progress_every: float = Field(1.0, gt=0, description="progress report interval (s of wall time)")
+    checkpoint_every: float | None = Field(
+        600.0, gt=0, description="wall-clock seconds between checkpoints (written beside the "
+        "output as <output stem>.checkpoint.h5, and always at the end and on Ctrl-C); none: only "
+        "at the end and on Ctrl-C", json_schema_extra={"unit": "s"})
+
+
+class StartFrom(Strict):
+    """Start from the state saved by another run (e.g. a filled and settled hopper): particles
+    with their contacts and contact history, and the walls' positions. Everything else comes
+    from this config; particles' materials are matched by name."""
+
+    checkpoint: str = Field(description="checkpoint file (<output stem>.checkpoint.h5 of a run)")
+    time: Literal["reset", "continue"] = Field(
+        "reset", description="reset: this run starts at t = 0 (events and drivers count from "
+        "there); continue: the saved time carries on")
+
+
+class Event(Strict):
+    """Something that happens at a given time (wall drivers have their own start and stop)."""
+
+    at: float = Field(ge=0, description="time (s)", json_schema_extra={"unit": "s"})
+    remove: list[str] = Field(min_length=1, description="wall ids or groups removed at that time")
 
 
 class Check(Strict):
@@ -172,8 +203,15 @@ def _build(registry: Registry) -> type[BaseModel]:
         gravity: tuple[float, float] = Field((0.0, 0.0), description="gravity (m/s^2)")
         mass_model: MassModel = MassModel()
         materials: dict[str, Material] = Field(min_length=1)
-        particles: list[Particle] = Field(min_length=1)
+        geometry: HopperGeometry | None = Field(
+            None, description="a parametric geometry whose walls are added to `walls`")
+        particles: list[Particle] = Field(default_factory=list,
+                                          description="particles given one by one")
+        generate: GenerateSpec | None = Field(
+            None, description="particles generated in a region at a target porosity")
+        start_from: StartFrom | None = Field(None, description="particles from a saved state")
         walls: list[Wall] = Field(default_factory=list)
+        events: list[Event] = Field(default_factory=list)
         contact_model: contact
         damping: damping_t = Field(default_factory=list)
         wall_drivers: drivers_t = Field(default_factory=list)
@@ -183,10 +221,54 @@ def _build(registry: Registry) -> type[BaseModel]:
         threads: int | None = Field(None, gt=0, description="numba threads (default: all cores)")
         checks: list[Check] = Field(default_factory=list)
 
+        def all_walls(self) -> list[Wall]:
+            """The geometry builder's walls, then the config's own."""
+            built = [Wall(**w) for w in self.geometry.walls()] if self.geometry else []
+            return built + list(self.walls)
+
+        def wall_groups(self) -> dict[str, list[str]]:
+            """Wall ids by group name."""
+            out: dict[str, list[str]] = {}
+            for w in self.all_walls():
+                for g in w.groups:
+                    out.setdefault(g, []).append(w.id)
+            return out
+
+        def resolve_walls(self, names: list[str]) -> list[str]:
+            """Wall ids for a list of wall ids and group names (ValueError if unknown); a
+            group may carry the name of one of its walls, and then means the whole group."""
+            ids = [w.id for w in self.all_walls()]
+            groups = self.wall_groups()
+            out: list[str] = []
+            for n in names:
+                found = groups.get(n) or ([n] if n in ids else None)
+                if found is None:
+                    raise ValueError(f"unknown wall or group '{n}' (walls: "
+                                     f"{', '.join(ids) or 'none'}; groups: "
+                                     f"{', '.join(sorted(groups)) or 'none'})")
+                out += [w for w in found if w not in out]
+            return out
+
         @model_validator(mode="after")
         def _cross_references(self):
             law = registry.get("contact_model", self.contact_model.kind)
             problems: list[str] = []
+            sources = [k for k in ("particles", "generate", "start_from") if getattr(self, k)]
+            if len(sources) != 1:
+                problems.append("particles: give exactly one of particles (a list), generate or "
+                                f"start_from (got: {', '.join(sources) or 'none'})")
+            if self.generate is not None:
+                g = self.generate
+                if g.material not in self.materials:
+                    problems.append(f"generate.material: unknown material '{g.material}' "
+                                    f"(defined: {', '.join(sorted(self.materials))})")
+                regions = self.geometry.regions() if self.geometry else {}
+                for where, r in [("region", g.region)] + [(f"exclude.{k}", e)
+                                                         for k, e in enumerate(g.exclude)]:
+                    if isinstance(r, str) and r not in regions:
+                        problems.append(f"generate.{where}: unknown region '{r}' (the geometry "
+                                        f"defines: {', '.join(regions) or 'none'}; or give "
+                                        "polygon points)")
             for name, mat in self.materials.items():
                 try:
                     law.MaterialParams.model_validate(mat.model_extra or {})
@@ -207,23 +289,37 @@ def _build(registry: Registry) -> type[BaseModel]:
                     problems.append(f"materials.{p.material}.density: required, particle {k} "
                                     "uses this material")
             ids = set()
-            for k, w in enumerate(self.walls):
+            n_built = len(self.geometry.walls()) if self.geometry else 0
+            for k, w in enumerate(self.all_walls()):
+                where = f"walls.{k - n_built}" if k >= n_built else f"geometry (wall '{w.id}')"
                 if w.material not in self.materials:
-                    problems.append(f"walls.{k}.material: unknown material '{w.material}' "
+                    problems.append(f"{where}.material: unknown material '{w.material}' "
                                     f"(defined: {', '.join(mats)})")
                 if w.id in ids:
-                    problems.append(f"walls.{k}.id: duplicate wall id '{w.id}'")
+                    problems.append(f"{where}.id: duplicate wall id '{w.id}'")
                 ids.add(w.id)
+            groups = self.wall_groups()
+            for g, members in groups.items():
+                if g in ids and g not in members:
+                    problems.append(f"wall group '{g}' has the name of wall '{g}', which is not "
+                                    "in it; rename one")
             driven: dict[str, int] = {}
             for k, d in enumerate(self.wall_drivers):
-                for wid in d.walls:
-                    if wid not in ids:
-                        problems.append(f"wall_drivers.{k}.walls: unknown wall '{wid}' "
-                                        f"(defined: {', '.join(sorted(ids)) or 'none'})")
-                    elif wid in driven:
+                try:
+                    resolved = self.resolve_walls(d.walls)
+                except ValueError as exc:
+                    problems.append(f"wall_drivers.{k}.walls: {exc}")
+                    continue
+                for wid in resolved:
+                    if wid in driven:
                         problems.append(f"wall_drivers.{k}.walls: wall '{wid}' is already driven "
                                         f"by wall_drivers.{driven[wid]}")
                     driven[wid] = k
+            for k, e in enumerate(self.events):
+                try:
+                    self.resolve_walls(e.remove)
+                except ValueError as exc:
+                    problems.append(f"events.{k}.remove: {exc}")
             if self.mass_model.kind == "disk" and self.dimension != 2:
                 problems.append("mass_model.kind: 'disk' only exists in 2D")
             if problems:

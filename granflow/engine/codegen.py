@@ -77,7 +77,8 @@ def render(sel: Selection) -> str:
     drivers = []
     for k, d in enumerate(sel.wall_drivers):
         imports.append(_import_line(d.velocity, f"driver_{k}"))
-        drivers.append(f"if kind == {k}:\n    vx, vy = driver_{k}(t, drvc[row])")
+        args = "t, drvc[row], fb" if getattr(d, "feedback", False) else "t, drvc[row]"
+        drivers.append(f"if kind == {k}:\n    vx, vy = driver_{k}({args})")
     indent = "    "
     def block(lines):
         return textwrap.indent("\n".join(lines) or "pass", indent)

@@ -66,7 +66,7 @@ def particle_damping(f, v, pdc):
 
 
 @njit(cache=True, error_model="numpy")
-def wall_velocity(kind, row, t, drvc):
+def wall_velocity(kind, row, t, drvc, fb):
     vx = 0.0
     vy = 0.0
 {driver_calls}
@@ -74,8 +74,8 @@ def wall_velocity(kind, row, t, drvc):
 
 
 @njit(cache=True, error_model="numpy", parallel={parallel})
-def pair_forces(pos, vel, omg, rad, mass, mat, p_i, p_j, p_sh, p_act, p_hist, p_t0, p_tf, p_cf,
-                p_nrm, pf, hist_init, cm_c, mu_t, rng_t, dpc, ev, sim_f, sim_i, chunk):
+def pair_forces(pos, vel, omg, rad, mass, mat, fix, p_i, p_j, p_sh, p_act, p_hist, p_t0, p_tf,
+                p_cf, p_nrm, pf, hist_init, cm_c, mu_t, rng_t, dpc, ev, sim_f, sim_i, chunk):
     """Pass 1: every ball-ball candidate pair's force into pf[k] = (fx, fy, ft) (on i)."""
     npairs = sim_i[I_NPAIRS]
     t = sim_f[F_T]
@@ -94,7 +94,7 @@ def pair_forces(pos, vel, omg, rad, mass, mat, p_i, p_j, p_sh, p_act, p_hist, p_
             mj = mat[j]
             rsum = rad[i] + rad[j]
             lim = rsum + rng_t[mi, mj]
-            if d2 >= lim * lim or d2 == 0.0:
+            if d2 >= lim * lim or d2 == 0.0 or (fix[i] | fix[j]) & FIX_REMOVED:
                 pf[k, 0] = 0.0
                 pf[k, 1] = 0.0
                 pf[k, 2] = 0.0
@@ -155,7 +155,7 @@ def pair_forces(pos, vel, omg, rad, mass, mat, p_i, p_j, p_sh, p_act, p_hist, p_
 @njit(cache=True, error_model="numpy", parallel={parallel})
 def particle_pass(pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix, pos_ref, vel_old,
                   omg_old, fdamp, wa, wb, wvel, wmat, wact, q_i, q_w, q_act, q_hist, q_t0, q_tf,
-                  q_cf, q_nrm, pf, istart, jstart, jlist, wstart, hist_init, cm_wc, mu_wt, rng_wt,
+                  q_cf, q_nrm, pf, wf, istart, jstart, jlist, wstart, hist_init, cm_wc, mu_wt, rng_wt,
                   dpc, pdc, ev, sim_f, sim_i, chunk):
     """Pass 2, per particle: gather contact forces, wall contacts, then leapfrog."""
     n = pos.shape[0]
@@ -164,11 +164,17 @@ def particle_pass(pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix, pos_ref
     mur = sim_f[F_MU_ROLL]
     gx = sim_f[F_GX]
     gy = sim_f[F_GY]
+    sink_y = sim_f[F_SINK_Y]
     for c in {loop}(NCHUNK):
         strain = 0.0
         n_act = 0
         dmax2 = 0.0
         for i in range(c * n // NCHUNK, (c + 1) * n // NCHUNK):
+            if fix[i] & FIX_REMOVED:  # fell into the sink: frozen, touches nothing
+                frc[i, 0] = 0.0
+                frc[i, 1] = 0.0
+                trq[i] = 0.0
+                continue
             fx = mass[i] * gx
             fy = mass[i] * gy
             tq = 0.0
@@ -197,6 +203,8 @@ def particle_pass(pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix, pos_ref
                 mw = wmat[w]
                 lim = rad[i] + rng_wt[mi, mw]
                 if wact[w] == 0 or d2 >= lim * lim or d2 == 0.0:
+                    wf[k, 0] = 0.0
+                    wf[k, 1] = 0.0
                     if q_act[k]:
                         if EVENTS:
                             _ev.record(ev, sim_i, 1, 1, i, w, t, q_nrm[k, 0], q_nrm[k, 1],
@@ -228,8 +236,12 @@ def particle_pass(pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix, pos_ref
                 ftt = ft + ft_d
                 if fnt > 0.0:
                     q_tf[k] = t
-                fx += fnt * nx - ftt * ny
-                fy += fnt * ny + ftt * nx
+                wfx = fnt * nx - ftt * ny
+                wfy = fnt * ny + ftt * nx
+                wf[k, 0] = wfx
+                wf[k, 1] = wfy
+                fx += wfx
+                fy += wfy
                 tq -= rad[i] * ftt
                 if ROLLING:
                     tq += mr
@@ -275,6 +287,14 @@ def particle_pass(pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix, pos_ref
             ex = pos[i, 0] - pos_ref[i, 0]
             ey = pos[i, 1] - pos_ref[i, 1]
             e2 = ex * ex + ey * ey
+            if pos[i, 1] < sink_y:
+                # removed (thesis 2empty.DAT's remove_balls): frozen where it is, and the
+                # neighbour lists are rebuilt without it
+                fix[i] = FIX_ALL
+                vel[i, 0] = 0.0
+                vel[i, 1] = 0.0
+                omg[i] = 0.0
+                e2 = math.inf
             if e2 > dmax2:
                 dmax2 = e2
         chunk[c, 0] += strain
@@ -286,11 +306,12 @@ def particle_pass(pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix, pos_ref
 def run_chunk(n_steps, pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix,
               pos_ref, vel_old, omg_old, fdamp,
               wa, wb, wvel, wvel_old, wbase, wmat, wact, wdrv_kind, wdrv_row, wt_remove, wdisp,
+              wfrc, drv_fb,
               p_i, p_j, p_sh, p_act, p_hist, p_t0, p_tf, p_cf, p_nrm,
               s_i, s_j, s_sh, s_act, s_hist, s_t0, s_tf, s_cf, s_nrm,
               q_i, q_w, q_act, q_hist, q_t0, q_tf, q_cf, q_nrm,
               r_i, r_w, r_act, r_hist, r_t0, r_tf, r_cf, r_nrm,
-              cell_head, cell_next, hist_init, pf, istart, jstart, jlist, wstart,
+              cell_head, cell_next, hist_init, pf, wf, istart, jstart, jlist, wstart,
               cm_c, cm_wc, mu_t, mu_wt, rng_t, rng_wt, dpc, pdc, drvc,
               ev, sim_f, sim_i, en_acc, en_last, en_state):
     """Advance n_steps; stops early (sim_i[I_STATUS] != 0) when a buffer needs attention."""
@@ -316,7 +337,12 @@ def run_chunk(n_steps, pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix,
                         q_hist[k, :] = hist_init
                         q_cf[k, :] = 0.0
         if sim_i[I_REBUILD]:
-            if not _rebuild(pos, rad, pos_ref, wa, wb, wact, wdisp,
+            if sim_i[I_RESORT_AT] > 0 and sim_i[I_NREBUILDS] >= sim_i[I_RESORT_AT]:
+                # re-sorting happens at a rebuild, never at a chunk boundary chosen by wall
+                # time, so the run is the same whatever the chunking (and after a restart)
+                sim_i[I_STATUS] = STATUS_RESORT
+                return
+            if not _rebuild(pos, rad, fix, pos_ref, wa, wb, wact, wdisp,
                             p_i, p_j, p_sh, p_act, p_hist, p_t0, p_tf, p_cf, p_nrm,
                             s_i, s_j, s_sh, s_act, s_hist, s_t0, s_tf, s_cf, s_nrm,
                             q_i, q_w, q_act, q_hist, q_t0, q_tf, q_cf, q_nrm,
@@ -330,11 +356,11 @@ def run_chunk(n_steps, pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix,
             sim_i[I_STATUS] = STATUS_EVENTS_FULL
             return
         chunk[:, :] = 0.0
-        pair_forces(pos, vel, omg, rad, mass, mat, p_i, p_j, p_sh, p_act, p_hist, p_t0, p_tf,
-                    p_cf, p_nrm, pf, hist_init, cm_c, mu_t, rng_t, dpc, ev, sim_f, sim_i, chunk)
+        pair_forces(pos, vel, omg, rad, mass, mat, fix, p_i, p_j, p_sh, p_act, p_hist, p_t0,
+                    p_tf, p_cf, p_nrm, pf, hist_init, cm_c, mu_t, rng_t, dpc, ev, sim_f, sim_i, chunk)
         particle_pass(pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix, pos_ref, vel_old,
                       omg_old, fdamp, wa, wb, wvel, wmat, wact, q_i, q_w, q_act, q_hist, q_t0,
-                      q_tf, q_cf, q_nrm, pf, istart, jstart, jlist, wstart, hist_init, cm_wc,
+                      q_tf, q_cf, q_nrm, pf, wf, istart, jstart, jlist, wstart, hist_init, cm_wc,
                       mu_wt, rng_wt, dpc, pdc, ev, sim_f, sim_i, chunk)
         strain = 0.0
         slip = 0.0
@@ -351,6 +377,26 @@ def run_chunk(n_steps, pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix,
         sim_f[F_STRAIN] = strain
         sim_i[I_NCONTACTS] = int(n_contacts)
         sim_i[I_NWCONTACTS] = int(n_wcontacts)
+        # -- forces of the particles on the walls (pair order: deterministic), then what each
+        # driver row sees of its walls (for feedback drivers such as a servo)
+        for w in range(nw):
+            wfrc[w, 0] = 0.0
+            wfrc[w, 1] = 0.0
+        for r in range(drv_fb.shape[0]):
+            drv_fb[r, FB_FX] = 0.0
+            drv_fb[r, FB_FY] = 0.0
+            drv_fb[r, FB_CONTACTS] = 0.0
+        for k in range(sim_i[I_NWPAIRS]):
+            if q_act[k]:
+                w = q_w[k]
+                wfrc[w, 0] -= wf[k, 0]
+                wfrc[w, 1] -= wf[k, 1]
+                if wdrv_kind[w] >= 0:
+                    drv_fb[wdrv_row[w], FB_CONTACTS] += 1.0
+        for w in range(nw):
+            if wdrv_kind[w] >= 0:
+                drv_fb[wdrv_row[w], FB_FX] += wfrc[w, 0]
+                drv_fb[wdrv_row[w], FB_FY] += wfrc[w, 1]
         # -- walls: prescribed velocity at t + dt/2
         t_half = t + 0.5 * dt
         wmax = 0.0
@@ -360,7 +406,8 @@ def run_chunk(n_steps, pos, vel, omg, frc, trq, rad, mass, inertia, mat, fix,
             vx = wbase[w, 0]
             vy = wbase[w, 1]
             if wdrv_kind[w] >= 0:
-                ux, uy = wall_velocity(wdrv_kind[w], wdrv_row[w], t_half, drvc)
+                ux, uy = wall_velocity(wdrv_kind[w], wdrv_row[w], t_half, drvc,
+                                       drv_fb[wdrv_row[w]])
                 vx += ux
                 vy += uy
             wvel[w, 0] = vx

@@ -18,7 +18,8 @@ F_RANGE = 9        # largest interaction range beyond touching (m)
 F_RMAX = 10        # largest particle radius (m)
 F_STRAIN = 11      # elastic energy stored in contacts at the last force evaluation (J)
 F_MU_ROLL = 12     # rolling-resistance coefficient mu_r (0: off)
-N_SIM_F = 13
+F_SINK_Y = 13      # particles whose centre falls below this height are removed (-inf: never)
+N_SIM_F = 14
 
 # sim_i: int64 scalars
 I_STEP = 0         # steps done
@@ -34,7 +35,8 @@ I_LOST = 9         # active contacts that vanished from a rebuilt list (must sta
 I_NEEDED = 10      # capacity asked for when a buffer was too small
 I_NCONTACTS = 11   # active ball-ball contacts at the last force evaluation
 I_NWCONTACTS = 12  # active ball-wall contacts at the last force evaluation
-N_SIM_I = 13
+I_RESORT_AT = 13   # > 0: stop (STATUS_RESORT) before the rebuild once I_NREBUILDS reaches it
+N_SIM_I = 14
 
 STATUS_DONE = 0
 STATUS_GROW_PAIRS = 1
@@ -42,11 +44,21 @@ STATUS_GROW_WPAIRS = 2
 STATUS_GROW_CELLS = 3
 STATUS_EVENTS_FULL = 4
 STATUS_BOX_TOO_SMALL = 5
+STATUS_RESORT = 6  # time to re-sort particles by cell (at a rebuild, so runs stay deterministic)
+
+# wall-driver feedback row (drv_fb): what a feedback driver (e.g. a servo) sees of its walls
+FB_FX = 0          # total force of the particles on the driver's walls, x (N)
+FB_FY = 1          # ... y (N)
+FB_LENGTH = 2      # total length of the driver's wall segments (m)
+FB_CONTACTS = 3    # active particle contacts on the driver's walls
+N_FB = 4
 
 # particle fixity bits
 FIX_VX = 1
 FIX_VY = 2
 FIX_SPIN = 4
+FIX_REMOVED = 8    # fell below the sink: frozen, out of the neighbour search (all FIX_* set)
+FIX_ALL = 15
 
 # per-contact stored forces (for energy bookkeeping and output)
 CF_FN = 0          # elastic normal force (N)

@@ -25,6 +25,7 @@ from granflow.engine.layout import (
     F_RANGE,
     F_RMAX,
     F_SKIN,
+    FIX_REMOVED,
     I_LOST,
     I_NEEDED,
     I_NPAIRS,
@@ -78,7 +79,7 @@ def _grid_axis(coord, periodic, lo_p, hi_p, cutoff):
 
 
 @njit
-def build_cells(pos, cutoff, cell_head, cell_next, sim_f, sim_i):
+def build_cells(pos, fix, cutoff, cell_head, cell_next, sim_f, sim_i):
     """Fill the linked cells; returns (x0, hx, nx, y0, hy, ny) or nx = -1 on failure."""
     n = pos.shape[0]
     per_x = sim_i[I_PER_X] != 0
@@ -100,6 +101,8 @@ def build_cells(pos, cutoff, cell_head, cell_next, sim_f, sim_i):
         return x0, hx, -1, y0, hy, ny
     cell_head[: nx * ny] = -1
     for i in range(n):
+        if fix[i] & FIX_REMOVED:
+            continue
         cx = min(int((pos[i, 0] - x0) / hx), nx - 1)
         cy = min(int((pos[i, 1] - y0) / hy), ny - 1)
         c = cx + nx * cy
@@ -109,13 +112,13 @@ def build_cells(pos, cutoff, cell_head, cell_next, sim_f, sim_i):
 
 
 @njit
-def find_pairs(pos, rad, cell_head, cell_next, sim_f, sim_i, out_i, out_j, out_sh):
+def find_pairs(pos, rad, fix, cell_head, cell_next, sim_f, sim_i, out_i, out_j, out_sh):
     """Candidate ball-ball pairs sorted by (i, j); returns the count (or -1 if out of room)."""
     n = pos.shape[0]
     skin = sim_f[F_SKIN]
     extra = sim_f[F_RANGE] + skin
     cutoff = 2.0 * sim_f[F_RMAX] + extra
-    x0, hx, nx, y0, hy, ny = build_cells(pos, cutoff, cell_head, cell_next, sim_f, sim_i)
+    x0, hx, nx, y0, hy, ny = build_cells(pos, fix, cutoff, cell_head, cell_next, sim_f, sim_i)
     if nx < 0:
         return -1
     per_x = sim_i[I_PER_X] != 0
@@ -126,6 +129,8 @@ def find_pairs(pos, rad, cell_head, cell_next, sim_f, sim_i, out_i, out_j, out_s
     count = 0
     for i in range(n):
         start = count
+        if fix[i] & FIX_REMOVED:
+            continue
         cx = min(int((pos[i, 0] - x0) / hx), nx - 1)
         cy = min(int((pos[i, 1] - y0) / hy), ny - 1)
         for dy in range(-1, 2):
@@ -174,12 +179,14 @@ def find_pairs(pos, rad, cell_head, cell_next, sim_f, sim_i, out_i, out_j, out_s
 
 
 @njit
-def find_wall_pairs(pos, rad, wa, wb, wact, sim_f, sim_i, out_i, out_w):
+def find_wall_pairs(pos, rad, fix, wa, wb, wact, sim_f, sim_i, out_i, out_w):
     """Candidate ball-wall pairs sorted by (i, wall); returns the count or -1."""
     extra = sim_f[F_RANGE] + sim_f[F_SKIN]
     cap = out_i.shape[0]
     count = 0
     for i in range(pos.shape[0]):
+        if fix[i] & FIX_REMOVED:
+            continue
         for w in range(wa.shape[0]):
             if wact[w] == 0:
                 continue
@@ -251,7 +258,7 @@ def _copy_back(n, s_i, s_j, s_act, s_hist, s_t0, s_tf, s_cf, s_nrm,
 
 
 @njit(cache=True)  # engine-only dependencies: see codegen.sanitise_engine_cache
-def rebuild(pos, rad, pos_ref, wa, wb, wact, wdisp,
+def rebuild(pos, rad, fix, pos_ref, wa, wb, wact, wdisp,
             p_i, p_j, p_sh, p_act, p_hist, p_t0, p_tf, p_cf, p_nrm,
             s_i, s_j, s_sh, s_act, s_hist, s_t0, s_tf, s_cf, s_nrm,
             q_i, q_w, q_act, q_hist, q_t0, q_tf, q_cf, q_nrm,
@@ -259,12 +266,19 @@ def rebuild(pos, rad, pos_ref, wa, wb, wact, wdisp,
             cell_head, cell_next, hist_init, sim_f, sim_i):
     """Rebuild both neighbour lists; False if a buffer was too small (see sim_i[I_STATUS])."""
     wrap_positions(pos, sim_f, sim_i)
-    n_new = find_pairs(pos, rad, cell_head, cell_next, sim_f, sim_i, s_i, s_j, s_sh)
+    n_new = find_pairs(pos, rad, fix, cell_head, cell_next, sim_f, sim_i, s_i, s_j, s_sh)
     if n_new < 0:
         return False
-    nw_new = find_wall_pairs(pos, rad, wa, wb, wact, sim_f, sim_i, r_i, r_w)
+    nw_new = find_wall_pairs(pos, rad, fix, wa, wb, wact, sim_f, sim_i, r_i, r_w)
     if nw_new < 0:
         return False
+    # contacts of particles that just fell into the sink end here (no deletion event)
+    for k in range(sim_i[I_NPAIRS]):
+        if (fix[p_i[k]] | fix[p_j[k]]) & FIX_REMOVED:
+            p_act[k] = 0
+    for k in range(sim_i[I_NWPAIRS]):
+        if fix[q_i[k]] & FIX_REMOVED:
+            q_act[k] = 0
     lost = merge_state(sim_i[I_NPAIRS], p_i, p_j, n_new, s_i, s_j, p_act, p_hist, p_t0, p_tf,
                        p_cf, p_nrm, s_act, s_hist, s_t0, s_tf, s_cf, s_nrm, hist_init)
     lost += merge_state(sim_i[I_NWPAIRS], q_i, q_w, nw_new, r_i, r_w, q_act, q_hist, q_t0, q_tf,

@@ -7,6 +7,8 @@ drains contact events to the diagnostics that want them.
 from __future__ import annotations
 
 import math
+import signal
+import threading
 import time
 from collections.abc import Callable
 
@@ -33,8 +35,10 @@ from granflow.engine.layout import (
     F_PY_LO,
     F_RANGE,
     F_RMAX,
+    F_SINK_Y,
     F_SKIN,
     F_T,
+    FB_LENGTH,
     FIX_SPIN,
     FIX_VX,
     FIX_VY,
@@ -47,6 +51,7 @@ from granflow.engine.layout import (
     I_PER_X,
     I_PER_Y,
     I_REBUILD,
+    I_RESORT_AT,
     I_STATUS,
     I_STEP,
     STATUS_BOX_TOO_SMALL,
@@ -55,6 +60,7 @@ from granflow.engine.layout import (
     STATUS_GROW_CELLS,
     STATUS_GROW_PAIRS,
     STATUS_GROW_WPAIRS,
+    STATUS_RESORT,
 )
 from granflow.engine.state import EngineState
 from granflow.laws.mixing import combine_friction
@@ -71,10 +77,22 @@ def _padded(rows: list[np.ndarray]) -> np.ndarray:
     return out
 
 
-class Simulation:
-    """One experiment, ready to run: ``Simulation(cfg).run()``."""
+class RunInterrupted(Exception):
+    """Ctrl-C during ``Simulation.run``: the run stopped cleanly between two kernel chunks
+    (after the checkpoint callback, if any, saved the state)."""
 
-    def __init__(self, cfg, registry: Registry | None = None):
+
+class Simulation:
+    """One experiment, ready to run: ``Simulation(cfg).run()``.
+
+    ``restore``: a checkpoint (``granflow.io.checkpoint.load``) of this same config to continue
+    from, bit for bit. A config with ``start_from`` takes its particles, contacts and walls
+    from a checkpoint of another run instead.
+    """
+
+    def __init__(self, cfg, registry: Registry | None = None, restore=None):
+        from granflow.io import checkpoint
+
         self.cfg = cfg
         self.registry = registry or get_registry()
         reg = self.registry
@@ -104,12 +122,20 @@ class Simulation:
             name: self.law.MaterialParams.model_validate(m.model_extra or {})
             for name, m in cfg.materials.items()
         }
-        n_segments = sum(len(w.points) - 1 for w in cfg.walls)
+        self.walls = cfg.all_walls()
+        self.regions = cfg.geometry.regions() if cfg.geometry is not None else {}
+        self.generation = None  # the GenerationResult when particles were generated
+        n_segments = sum(len(w.points) - 1 for w in self.walls)
+        saved = restore
+        if saved is None and cfg.start_from is not None:
+            saved = checkpoint.load(cfg.start_from.checkpoint)
+        particles = self._particle_arrays(saved)
         # history: the contact model's columns, then the engine's rolling torque if enabled
         width = len(self.law.history) + (1 if self.selection.rolling else 0)
-        self.state = st = EngineState(len(cfg.particles), n_segments, width,
-                                      energy=self.selection.energy, events=self.selection.events)
-        self._build_particles()
+        self.state = st = EngineState(len(particles["rad"]), n_segments, width,
+                                      energy=self.selection.energy, events=self.selection.events,
+                                      n_driver_rows=len(cfg.wall_drivers))
+        self._build_particles(particles)
         self._build_walls(driver_classes)
         self.tables = self._build_tables()
         st.hist_init[: len(self.law.history)] = [h.initial for h in self.law.history]
@@ -126,26 +152,54 @@ class Simulation:
         self.compile_cached = False
         self.wall_seconds = 0.0
         self.out = None  # the run's output writer, set by run_experiment
+        self.stop_reason: str | None = None
+        self.started = False  # diagnostics started (a restored run is already started)
+        self.next_sample: list[int | None] = []
         self.diagnostics = [c(p, self) for c, p in zip(diag_classes, cfg.diagnostics, strict=True)]
+        if saved is not None:
+            checkpoint.adopt(self, saved, full=restore is not None)
 
     # -- building -----------------------------------------------------------------------------
-    def _build_particles(self) -> None:
-        cfg, st = self.cfg, self.state
+    def _particle_arrays(self, saved) -> dict[str, np.ndarray]:
+        """Particle positions, velocities, radii, material indices and fixity bits from the
+        config's source: the list, the generator, or a saved state (in its slot order)."""
+        cfg = self.cfg
         index = {n: k for k, n in enumerate(self.material_names)}
-        for k, p in enumerate(cfg.particles):
-            st.pos[k] = (p.x, p.y)
-            st.vel[k] = (p.vx, p.vy)
-            st.omg[k] = p.spin
-            st.rad[k] = p.radius
-            st.mat[k] = index[p.material]
-            st.fix[k] = sum(_FIX_BITS[f] for f in set(p.fix))
-            rho = cfg.materials[p.material].density
+        if saved is not None:
+            from granflow.io import checkpoint
+
+            return checkpoint.particle_arrays(saved, index)
+        if cfg.generate is not None:
+            from granflow.geometry.generate import generate
+
+            g = self.generation = generate(cfg.generate, self.regions)
+            n = len(g.x)
+            return {"pos": np.column_stack([g.x, g.y]), "vel": np.zeros((n, 2)),
+                    "omg": np.zeros(n), "rad": np.asarray(g.r_final, float),
+                    "mat": np.full(n, index[cfg.generate.material], np.int64),
+                    "fix": np.zeros(n, np.int64)}
+        ps = cfg.particles
+        return {"pos": np.array([(p.x, p.y) for p in ps], float).reshape(-1, 2),
+                "vel": np.array([(p.vx, p.vy) for p in ps], float).reshape(-1, 2),
+                "omg": np.array([p.spin for p in ps], float),
+                "rad": np.array([p.radius for p in ps], float),
+                "mat": np.array([index[p.material] for p in ps], np.int64),
+                "fix": np.array([sum(_FIX_BITS[f] for f in set(p.fix)) for p in ps], np.int64)}
+
+    def _build_particles(self, pa: dict[str, np.ndarray]) -> None:
+        cfg, st = self.cfg, self.state
+        for name in ("pos", "vel", "omg", "rad", "mat", "fix"):
+            getattr(st, name)[:] = pa[name]
+        rho = [cfg.materials[n].density or 0.0 for n in self.material_names]
+        # Python float arithmetic, particle by particle: numpy's power rounds differently
+        # in the last bit, and a chaotic bed would then not reproduce earlier runs
+        for k, (r, m_idx) in enumerate(zip(st.rad.tolist(), st.mat.tolist(), strict=True)):
             if cfg.mass_model.kind == "sphere":
-                m = 4.0 / 3.0 * math.pi * p.radius**3 * rho
-                st.inertia[k] = 0.4 * m * p.radius**2
+                m = 4.0 / 3.0 * math.pi * r**3 * rho[m_idx]
+                st.inertia[k] = 0.4 * m * r**2
             else:
-                m = math.pi * p.radius**2 * cfg.mass_model.thickness * rho
-                st.inertia[k] = 0.5 * m * p.radius**2
+                m = math.pi * r**2 * cfg.mass_model.thickness * rho[m_idx]
+                st.inertia[k] = 0.5 * m * r**2
             st.mass[k] = m
         st.pos_ref[:] = st.pos
 
@@ -154,10 +208,12 @@ class Simulation:
         index = {n: k for k, n in enumerate(self.material_names)}
         segs = []
         self.segment_wall: list[str] = []
-        for w in cfg.walls:
+        self.segment_groups: list[tuple[str, ...]] = []
+        for w in self.walls:
             for a, b in zip(w.points[:-1], w.points[1:], strict=True):
                 segs.append((w, a, b))
                 self.segment_wall.append(w.id)
+                self.segment_groups.append(tuple(w.groups))
         st = self.state
         driver_rows = []
         by_id: dict[str, tuple[int, int]] = {}
@@ -165,8 +221,12 @@ class Simulation:
             cls = self.registry.get("wall_driver", d.kind)
             row = len(driver_rows)
             driver_rows.append(cls.pack(d))
-            for wid in d.walls:
+            for wid in cfg.resolve_walls(d.walls):
                 by_id[wid] = (driver_classes.index(cls), row)
+        removed_at: dict[str, float] = {}
+        for e in cfg.events:
+            for wid in cfg.resolve_walls(e.remove):
+                removed_at[wid] = min(e.at, removed_at.get(wid, math.inf))
         for k, (w, a, b) in enumerate(segs):
             st.wa[k] = a
             st.wb[k] = b
@@ -174,9 +234,27 @@ class Simulation:
             st.wmat[k] = index[w.material]
             if w.remove_at is not None:
                 st.wt_remove[k] = w.remove_at
+            if w.id in removed_at:
+                st.wt_remove[k] = min(st.wt_remove[k], removed_at[w.id])
             if w.id in by_id:
                 st.wdrv_kind[k], st.wdrv_row[k] = by_id[w.id]
+                st.drv_fb[st.wdrv_row[k], FB_LENGTH] += math.hypot(b[0] - a[0], b[1] - a[1])
         self.driver_coeff = _padded(driver_rows)
+
+    def wall_names(self) -> list[str]:
+        """Wall ids, then wall group names."""
+        groups = sorted({g for gs in self.segment_groups for g in gs})
+        return list(dict.fromkeys(self.segment_wall)) + groups
+
+    def segments_of(self, name: str) -> np.ndarray:
+        """Segment indices of a wall group, or else of a wall id."""
+        pairs = list(zip(self.segment_wall, self.segment_groups, strict=True))
+        hit = [k for k, (_, gs) in enumerate(pairs) if name in gs] or \
+            [k for k, (w, _) in enumerate(pairs) if w == name]
+        if not hit:
+            raise ValueError(f"unknown wall or group '{name}' (known: "
+                             f"{', '.join(self.wall_names()) or 'none'})")
+        return np.array(hit, np.int64)
 
     def _build_tables(self) -> tuple:
         names = self.material_names
@@ -224,6 +302,7 @@ class Simulation:
         f, i = st.sim_f, st.sim_i
         f[F_DT] = self.dt
         f[F_MU_ROLL] = cfg.contact_model.rolling_friction
+        f[F_SINK_Y] = -math.inf if cfg.domain.sink_y is None else cfg.domain.sink_y
         f[F_GX], f[F_GY] = cfg.gravity
         r_min = float(st.rad.min())
         self.skin = cfg.integration.skin or 0.2 * r_min
@@ -255,7 +334,8 @@ class Simulation:
     def resort(self) -> None:
         """Re-order particles by cell (rows of 2 r_max cells) so neighbours sit close in
         memory; the contact lists are renumbered, not rebuilt, so no history is lost. Results
-        stay those of the same physics (sums may round differently)."""
+        stay those of the same physics (sums may round differently). Runs re-sort at the start
+        and then every RESORT_EVERY rebuilds, when the kernel stops for it (STATUS_RESORT)."""
         st = self.state
         self.drain_events()
         n = len(st.pos)
@@ -263,6 +343,7 @@ class Simulation:
         cx = np.floor((st.pos[:, 0] - st.pos[:, 0].min()) / h).astype(np.int64)
         cy = np.floor((st.pos[:, 1] - st.pos[:, 1].min()) / h).astype(np.int64)
         order = np.lexsort((st.pos[:, 0], cx, cy))
+        st.sim_i[I_RESORT_AT] = st.sim_i[I_NREBUILDS] + self.RESORT_EVERY
         if np.array_equal(order, np.arange(n)):
             return
         new_of_old = np.empty(n, np.int64)
@@ -357,6 +438,8 @@ class Simulation:
                 if st.sim_i[I_NEVENTS] == 0:
                     st.grow_events(len(st.pairs["i"]) + len(st.wpairs["i"]) + 16)
                 self.drain_events()
+            elif status == STATUS_RESORT:
+                self.resort()
             elif status == STATUS_BOX_TOO_SMALL:
                 raise ValueError(
                     "periodic box too small: each periodic length must hold at least 3 cells of "
@@ -379,39 +462,77 @@ class Simulation:
             if "contact_events" in d.requires:
                 d.on_events(self, batch)
 
-    def run(self, progress: Callable[[Simulation], None] | None = None,
-            progress_every: float = 1.0) -> None:
-        """Run to the configured end, sampling diagnostics at their intervals."""
-        self.compile()
+    def request_stop(self, reason: str) -> None:
+        """End the run at the current sampling point (e.g. a settling criterion was met)."""
+        if self.stop_reason is None:
+            self.stop_reason = reason
+
+    def start_diagnostics(self) -> None:
+        """Call every diagnostic's ``start`` and schedule its first sample (once per run; a
+        run restored from a checkpoint arrives started)."""
+        if self.started:
+            return
         for d in self.diagnostics:
             d.start(self)
-        next_sample = {id(d): self.step + d.interval_steps for d in self.diagnostics
-                       if d.interval_steps}
+        self.next_sample = [self.step + d.interval_steps if d.interval_steps else None
+                            for d in self.diagnostics]
+        self.started = True
+        if len(self.state.pos) >= self.RESORT_BELOW:
+            self.resort()
+
+    def run(self, progress: Callable[[Simulation], None] | None = None,
+            progress_every: float = 1.0,
+            checkpoint: Callable[[Simulation], None] | None = None,
+            checkpoint_every: float | None = None) -> None:
+        """Run to the configured end (or until a diagnostic requests a stop), sampling
+        diagnostics at their intervals. ``checkpoint(sim)`` is called every
+        ``checkpoint_every`` wall-clock seconds and on Ctrl-C, which then raises
+        RunInterrupted; a second Ctrl-C interrupts at once."""
+        self.compile()
+        self.start_diagnostics()
+        interrupted: list[bool] = []
+
+        def on_sigint(signum, frame):
+            if interrupted:
+                raise KeyboardInterrupt
+            interrupted.append(True)
+
+        main = threading.current_thread() is threading.main_thread()
+        previous = signal.signal(signal.SIGINT, on_sigint) if main else None
         chunk = 64
-        last_report = time.perf_counter()
-        resort_at = 0
-        while self.step < self.n_steps:
-            if len(self.state.pos) >= self.RESORT_BELOW and \
-                    self.state.sim_i[I_NREBUILDS] >= resort_at:
-                self.resort()
-                resort_at = self.state.sim_i[I_NREBUILDS] + self.RESORT_EVERY
-            stop = min([self.n_steps, self.step + chunk, *next_sample.values()])
-            t0 = time.perf_counter()
-            self.advance(stop - self.step)
-            elapsed = time.perf_counter() - t0
-            # aim for chunks of ~0.2 s so progress stays responsive without Python overhead
-            if elapsed < 0.1:
-                chunk = min(chunk * 2, 1 << 20)
-            elif elapsed > 0.4:
-                chunk = max(chunk // 2, 1)
-            self.drain_events()
-            for d in self.diagnostics:
-                if next_sample.get(id(d)) == self.step:
-                    d.sample(self)
-                    next_sample[id(d)] = self.step + d.interval_steps
-            if progress and time.perf_counter() - last_report >= progress_every:
-                progress(self)
-                last_report = time.perf_counter()
+        last_report = last_checkpoint = time.perf_counter()
+        try:
+            while self.step < self.n_steps and self.stop_reason is None:
+                pending = [n for n in self.next_sample if n is not None]
+                stop = min([self.n_steps, self.step + chunk, *pending])
+                t0 = time.perf_counter()
+                self.advance(stop - self.step)
+                elapsed = time.perf_counter() - t0
+                # chunks of ~0.2 s keep progress and Ctrl-C responsive without Python overhead;
+                # the chunking never changes the results (re-sorts happen at rebuilds)
+                if elapsed < 0.1:
+                    chunk = min(chunk * 2, 1 << 20)
+                elif elapsed > 0.4:
+                    chunk = max(chunk // 2, 1)
+                self.drain_events()
+                for k, d in enumerate(self.diagnostics):
+                    if self.next_sample[k] == self.step:
+                        d.sample(self)
+                        self.next_sample[k] = self.step + d.interval_steps
+                now = time.perf_counter()
+                if progress and now - last_report >= progress_every:
+                    progress(self)
+                    last_report = now
+                if interrupted:
+                    if checkpoint:
+                        checkpoint(self)
+                    raise RunInterrupted(f"interrupted at step {self.step}, t = {self.time:.6g} s")
+                if checkpoint and checkpoint_every and now - last_checkpoint >= checkpoint_every:
+                    checkpoint(self)
+                    last_checkpoint = time.perf_counter()
+        finally:
+            if main:
+                signal.signal(signal.SIGINT, previous)
         self.drain_events()
 
     # -- read-outs ----------------------------------------------------------------------------

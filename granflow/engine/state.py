@@ -2,16 +2,19 @@
 
 Particles: ``pos``/``vel`` (N, 2) in m and m/s, ``omg`` (N,) rad/s, ``rad`` m, ``mass`` kg,
 ``inertia`` kg m^2, ``mat`` material index, ``fix`` FIX_* bits. Walls are segments ``wa``-``wb``
-(m) with velocity ``wvel`` (m/s, at the current half step). Contact lists (``p_*`` ball-ball,
-``q_*`` ball-wall) hold candidate pairs with per-contact history ``*_hist`` (columns owned by
-the contact model), activity flag, creation time, last time of positive normal force, stored
-forces and normal; ``s_*``/``r_*`` are same-sized scratch buffers used by rebuilds.
+(m) with velocity ``wvel`` (m/s, at the current half step); ``wfrc`` is the force the particles
+exert on each segment at the last force evaluation (N), ``wf`` the force on the particle of each
+ball-wall pair, ``drv_fb`` what each wall-driver row sees of its walls (FB_* columns).
+Contact lists (``p_*`` ball-ball, ``q_*`` ball-wall) hold candidate pairs with per-contact
+history ``*_hist`` (columns owned by the contact model), activity flag, creation time, last
+time of positive normal force, stored forces and normal; ``s_*``/``r_*`` are same-sized
+scratch buffers used by rebuilds.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from granflow.engine.layout import N_CF, N_E, N_ES, N_EV, N_SIM_F, N_SIM_I
+from granflow.engine.layout import N_CF, N_E, N_ES, N_EV, N_FB, N_SIM_F, N_SIM_I
 
 PAIR_FIELDS = ("i", "j", "sh", "act", "hist", "t0", "tf", "cf", "nrm")
 WPAIR_FIELDS = ("i", "w", "act", "hist", "t0", "tf", "cf", "nrm")
@@ -47,7 +50,7 @@ class EngineState:
     """All arrays the kernel works on, in the order ``run_chunk`` takes them."""
 
     def __init__(self, n_particles: int, n_walls: int, history_width: int,
-                 energy: bool = True, events: bool = True):
+                 energy: bool = True, events: bool = True, n_driver_rows: int = 1):
         # stored forces and normals are only kept when energy bookkeeping or contact events
         # need them (zero-width columns otherwise: no memory, and the kernel never reads them)
         n_cf = N_CF if energy else 0
@@ -79,12 +82,15 @@ class EngineState:
         self.wdrv_row = np.zeros(nw, np.int64)
         self.wt_remove = np.full(nw, np.inf)
         self.wdisp = np.zeros(nw)
+        self.wfrc = np.zeros((nw, 2))
+        self.drv_fb = np.zeros((max(1, n_driver_rows), N_FB))
         cap = max(64, 3 * n)
         self.pairs = _pair_buffers(cap, history_width, True, n_cf, n_nrm)
         self.spairs = _pair_buffers(cap, history_width, True, n_cf, n_nrm)
         wcap = max(16, n // 4)
         self.wpairs = _pair_buffers(wcap, history_width, False, n_cf, n_nrm)
         self.swpairs = _pair_buffers(wcap, history_width, False, n_cf, n_nrm)
+        self.wf = np.zeros((wcap, 2))
         self.cell_head = np.zeros(max(64, 2 * n), np.int64)
         self.cell_next = np.zeros(n, np.int64)
         self.hist_init = np.zeros(history_width)
@@ -112,6 +118,7 @@ class EngineState:
         cap = max(int(needed * 1.3) + 16, int(len(self.wpairs["i"]) * 1.5))
         self.wpairs = _grown(self.wpairs, cap)
         self.swpairs = _grown(self.swpairs, cap)
+        self.wf = np.zeros((cap, 2))
 
     def grow_cells(self, needed: int) -> None:
         self.cell_head = np.zeros(int(needed * 1.3) + 16, np.int64)
@@ -125,11 +132,11 @@ class EngineState:
             self.pos, self.vel, self.omg, self.frc, self.trq, self.rad, self.mass, self.inertia,
             self.mat, self.fix, self.pos_ref, self.vel_old, self.omg_old, self.fdamp,
             self.wa, self.wb, self.wvel, self.wvel_old, self.wbase, self.wmat, self.wact,
-            self.wdrv_kind, self.wdrv_row, self.wt_remove, self.wdisp,
+            self.wdrv_kind, self.wdrv_row, self.wt_remove, self.wdisp, self.wfrc, self.drv_fb,
             *(p[k] for k in PAIR_FIELDS), *(s[k] for k in PAIR_FIELDS),
             *(q[k] for k in WPAIR_FIELDS), *(r[k] for k in WPAIR_FIELDS),
             self.cell_head, self.cell_next, self.hist_init,
-            self.pf, self.istart, self.jstart, self.jlist, self.wstart,
+            self.pf, self.wf, self.istart, self.jstart, self.jlist, self.wstart,
             *tables,
             self.events, self.sim_f, self.sim_i, self.en_acc, self.en_last, self.en_state,
         )

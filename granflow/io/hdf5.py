@@ -25,6 +25,8 @@ from granflow.io.xdmf import write_xdmf
 
 
 class RunWriter:
+    """Writes one run's output file. ``RunWriter.reopen`` continues a file after a resume."""
+
     def __init__(self, path: str | Path, config_yaml: str, manifest: list[dict], **attrs):
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -37,6 +39,30 @@ class RunWriter:
             self.f.attrs[k] = v
         self.snapshot_times: list[float] = []
         self.snapshot_sizes: list[int] = []
+
+    @classmethod
+    def reopen(cls, path: str | Path, snapshots: int) -> RunWriter:
+        """Continue the output of an interrupted run from its checkpoint: snapshots after the
+        first ``snapshots`` and everything written at the end of a run (time series, tables,
+        summary) are dropped, since the resumed run writes them again."""
+        self = cls.__new__(cls)
+        self.path = Path(path)
+        if not self.path.exists():
+            raise FileNotFoundError(f"output file '{path}' of the checkpointed run is missing")
+        self.f = h5py.File(self.path, "a")
+        for group in ("timeseries", "tables", "summary"):
+            if group in self.f:
+                del self.f[group]
+        self.snapshot_times, self.snapshot_sizes = [], []
+        snaps = self.f.get("snapshots")
+        for name in sorted(snaps) if snaps is not None else []:
+            if int(name) >= snapshots:
+                del snaps[name]
+            else:
+                self.snapshot_times.append(float(snaps[name].attrs["time"]))
+                self.snapshot_sizes.append(len(snaps[name]["position"]))
+        self.f.attrs["resumed"] = int(self.f.attrs.get("resumed", 0)) + 1
+        return self
 
     def timeseries(self, name: str, columns: dict[str, np.ndarray], units: str = "SI",
                    description: str = "") -> None:
@@ -65,6 +91,8 @@ class RunWriter:
             write_xdmf(self.path, self.snapshot_times, self.snapshot_sizes)
 
     def walls(self, a: np.ndarray, b: np.ndarray, ids: list[str]) -> None:
+        if "walls" in self.f:
+            del self.f["walls"]
         g = self.f.create_group("walls")
         g.create_dataset("a", data=a)
         g.create_dataset("b", data=b)

@@ -180,13 +180,19 @@ class DampingScheme(Conformance):
 class WallDriver(Conformance):
     """Prescribed wall motion: ``velocity(t, c) -> (vx, vy)`` (m/s) at time t (s).
 
-    ``Params`` must have a ``walls`` field: the wall ids (or groups) the driver moves.
+    ``Params`` must have a ``walls`` field: the wall ids or wall groups the driver moves (all
+    their segments move together). A driver with ``feedback = True`` (e.g. a servo holding a
+    stress) is called as ``velocity(t, c, fb)`` where ``fb`` is its row of the engine's feedback
+    array at the latest force evaluation: ``fb[FB_FX], fb[FB_FY]`` the total force of the
+    particles on its walls (N), ``fb[FB_LENGTH]`` their total length (m), ``fb[FB_CONTACTS]``
+    the number of particle contacts on them (``granflow.engine.layout``).
     """
 
     kind: ClassVar[str] = "wall_driver"
     name: ClassVar[str]
     Params: ClassVar[type[PluginParams]]
     velocity: ClassVar[Any]
+    feedback: ClassVar[bool] = False
 
     @classmethod
     def pack(cls, params) -> np.ndarray:
@@ -214,12 +220,18 @@ class Diagnostic(Conformance):
     The engine calls ``start`` once, ``sample`` every ``interval_steps`` steps (when it is not
     None), ``on_events`` with each drained batch of contact events, then ``finish`` with the
     output writer. ``measured`` gives named scalars for config checks, ``report`` text lines.
+
+    ``state_attrs`` names the instance attributes that hold what the diagnostic has gathered
+    (picklable: lists, arrays, numbers). A checkpoint saves exactly these and a resumed run
+    restores them instead of calling ``start`` again, so a diagnostic must keep no other state.
+    A diagnostic may end the run early with ``sim.request_stop(reason)``.
     """
 
     kind: ClassVar[str] = "diagnostic"
     name: ClassVar[str]
     Params: ClassVar[type[PluginParams]]
     requires: ClassVar[frozenset[str]] = frozenset()
+    state_attrs: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, params, sim) -> None:
         self.params = params

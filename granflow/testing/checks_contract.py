@@ -193,6 +193,15 @@ def _scenario_for(target, ex, Collision, contact_scenario):  # noqa: N803
     return raw
 
 
+def _feedback_row() -> np.ndarray:
+    """A feedback row as a servo-like driver sees it: 10 N on 0.1 m of wall, 3 contacts."""
+    from granflow.engine.layout import FB_CONTACTS, FB_FY, FB_LENGTH, N_FB
+
+    fb = np.zeros(N_FB)
+    fb[FB_FY], fb[FB_LENGTH], fb[FB_CONTACTS] = 10.0, 0.1, 3.0
+    return fb
+
+
 def _compiles(target):
     cls = target.cls
     fns = [name for (kind, name) in SIGNATURES if kind == target.kind]
@@ -206,8 +215,10 @@ def _compiles(target):
     for name in fns:
         fn = getattr(cls, name)
         argnames = SIGNATURES[(target.kind, name)]
-        args = [coeff.copy() if a == "c[:]" else hist.copy() if a == "h[:]" else 0.0
-                for a in argnames]
+        if target.kind == "wall_driver" and getattr(cls, "feedback", False):
+            argnames = (*argnames, "fb[:]")
+        args = [coeff.copy() if a == "c[:]" else hist.copy() if a == "h[:]" else
+                _feedback_row() if a == "fb[:]" else 0.0 for a in argnames]
         args = _typical_args(target.kind, name, args)
         try:
             out = fn(*args)

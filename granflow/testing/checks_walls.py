@@ -37,6 +37,11 @@ def base_scenario(steps: int = 3000) -> dict:
 def _velocity(target, p):
     c = np.ascontiguousarray(np.asarray(target.cls.pack(p), dtype=np.float64))
     f = target.cls.velocity
+    if getattr(target.cls, "feedback", False):  # no particles touch the walls: zero feedback
+        from granflow.engine.layout import N_FB
+
+        fb = np.zeros(N_FB)
+        return lambda t: np.array(f(float(t), c, fb))
     return lambda t: np.array(f(float(t), c))
 
 

@@ -66,6 +66,7 @@ class CollisionRecorder(Diagnostic):
     name = "collisions"
     Params = CollisionParams
     requires = frozenset({"contact_events"})
+    state_attrs = ("open", "records")
 
     def __init__(self, params, sim):
         super().__init__(params, sim)

@@ -29,6 +29,7 @@ class EnergyBalance(Diagnostic):
     name = "energy"
     Params = EnergyParams
     requires = frozenset({"energy"})
+    state_attrs = ("t", "rows")
 
     def __init__(self, params, sim):
         super().__init__(params, sim)

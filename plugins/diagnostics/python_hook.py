@@ -171,6 +171,7 @@ class PythonHook(Diagnostic):
 
     name = "python"
     Params = PythonHookParams
+    state_attrs = ("output", "calls")  # a hook's own module-level state is not saved
     examples = ({"params": {"function": "granflow.testing.hooks:probe", "every_steps": 50,
                             "name": "probe"}},)
 

@@ -17,6 +17,7 @@ class SnapshotParams(IntervalParams):
 class Snapshots(Diagnostic):
     name = "snapshots"
     Params = SnapshotParams
+    state_attrs = ("count",)
 
     def __init__(self, params, sim):
         super().__init__(params, sim)

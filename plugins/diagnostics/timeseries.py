@@ -48,6 +48,7 @@ class TimeSeries(Diagnostic):
 
     name = "timeseries"
     Params = TimeSeriesParams
+    state_attrs = ("t", "rows")
     examples = ({"params": {"every_steps": 7,
                             "quantities": ["kinetic_energy", "contacts", "particle.0.x"]}},)
 

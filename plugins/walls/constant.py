@@ -15,7 +15,7 @@ VX, VY, START, STOP = range(4)
 
 class ConstantParams(PluginParams):
     kind: Literal["constant"] = "constant"
-    walls: list[str] = Field(min_length=1, description="ids of the walls moved")
+    walls: list[str] = Field(min_length=1, description="wall ids or wall groups moved (together)")
     velocity: tuple[float, float] = Field(description="wall velocity", json_schema_extra={"unit": "m/s"})
     start: float = Field(0.0, ge=0, description="time the motion starts", json_schema_extra={"unit": "s"})
     stop: float | None = Field(None, gt=0, description="time it stops (none: never)",

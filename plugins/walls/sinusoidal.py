@@ -12,6 +12,7 @@ import math
 from typing import Literal
 
 import numpy as np
+from granflow_plugins.walls._motion import check_direction_and_window
 from numba import njit
 from pydantic import Field, model_validator
 
@@ -22,7 +23,7 @@ V_PEAK, OMEGA, PHASE, START, STOP, DX, DY = range(7)
 
 class SinusoidalParams(PluginParams):
     kind: Literal["sinusoidal"] = "sinusoidal"
-    walls: list[str] = Field(min_length=1, description="ids of the walls moved")
+    walls: list[str] = Field(min_length=1, description="wall ids or wall groups moved (together)")
     frequency: float = Field(gt=0, description="vibration frequency", json_schema_extra={"unit": "Hz"})
     v_peak: float | None = Field(None, ge=0, description="peak velocity", json_schema_extra={"unit": "m/s"})
     x_peak: float | None = Field(None, ge=0, description="peak displacement", json_schema_extra={"unit": "m"})
@@ -39,10 +40,7 @@ class SinusoidalParams(PluginParams):
         given = [k for k in ("v_peak", "x_peak", "a_peak") if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError(f"give exactly one of v_peak, x_peak, a_peak (got: {given or 'none'})")
-        if math.hypot(*self.direction) == 0.0:
-            raise ValueError("direction must not be the zero vector")
-        if self.stop is not None and self.stop <= self.start:
-            raise ValueError(f"stop ({self.stop}) must be after start ({self.start})")
+        check_direction_and_window(self)
         return self
 
     @property

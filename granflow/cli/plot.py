@@ -1,0 +1,171 @@
+"""``granflow plot``: figures from HDF5 run outputs.
+
+    granflow plot flow RUN.h5 [RUN.h5 ...] [--labels a,b] [--rate] [--mass] -o FIG.png
+    granflow plot frame RUN.h5 [--snapshot K] [--colour-by layer|speed|material|none] -o F.png
+
+``flow`` overlays the discharge curves (``/timeseries/flow``, written by the ``flow``
+diagnostic): cumulative particles, or with ``--rate`` the rate per sampling interval; ``--mass``
+plots kg and kg/s instead. ``frame`` renders stored snapshot K (``/snapshots``, written by the
+``snapshots`` diagnostic; negative K counts from the end) with the renderer of the ``pictures``
+diagnostic: walls as stored in ``/walls`` (walls removed by then, by ``remove_at`` or an event,
+are left out), layers from the heights in the first snapshot.
+Exit codes: 0 written, 2 bad input.
+"""
+from __future__ import annotations
+
+import sys
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("plot", help="figures from run outputs (discharge curves, snapshots)")
+    what = p.add_subparsers(dest="plot", metavar="WHAT")
+    f = what.add_parser("flow", help="overlay discharge curves of runs (from the flow diagnostic)")
+    f.add_argument("runs", nargs="+", metavar="RUN.h5", help="HDF5 outputs with /timeseries/flow")
+    f.add_argument("--labels", help="comma-separated legend labels, one per file "
+                   "(default: file names)")
+    f.add_argument("--rate", action="store_true", help="plot the discharge rate instead of the "
+                   "cumulative count")
+    f.add_argument("--mass", action="store_true", help="mass (kg, kg/s) instead of particles")
+    f.add_argument("--title", help="figure title")
+    f.add_argument("-o", "--output", required=True, help="figure file (png, pdf, svg)")
+    f.set_defaults(func=flow_main)
+    r = what.add_parser("frame", help="render one stored snapshot")
+    r.add_argument("run", metavar="RUN.h5", help="HDF5 output with /snapshots")
+    r.add_argument("--snapshot", type=int, default=-1, metavar="K",
+                   help="snapshot index (default -1: the last)")
+    r.add_argument("--colour-by", "--color-by", dest="colour_by", default="layer",
+                   choices=("layer", "speed", "material", "none"), help="disk colours "
+                   "(default layer)")
+    r.add_argument("--layers", type=int, default=8, help="horizontal layers (default 8)")
+    r.add_argument("--speed-max", type=float, help="top of the speed colour scale (m/s)")
+    r.add_argument("--limits", help="x_min,x_max,y_min,y_max (m; default: the walls and the "
+                   "first snapshot's particles, plus 5 %%)")
+    r.add_argument("--size-px", type=int, default=800, help="width in pixels (default 800)")
+    r.add_argument("--dpi", type=int, default=100, help="dpi (default 100)")
+    r.add_argument("-o", "--output", required=True, help="image file (png)")
+    r.set_defaults(func=frame_main)
+    p.set_defaults(func=lambda args: _usage(p))
+
+
+def _usage(parser) -> int:
+    parser.print_help()
+    return 2
+
+
+def flow_main(args) -> int:
+    from granflow.viz.flow_curves import plot_flow_curves
+
+    labels = None
+    if args.labels is not None:
+        labels = [s.strip() for s in args.labels.split(",")]
+    try:
+        out = plot_flow_curves(args.runs, labels, out=args.output,
+                               quantity="rate" if args.rate else "cumulative", mass=args.mass,
+                               title=args.title)
+    except (OSError, ValueError) as exc:
+        print(f"granflow plot flow: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"{out}: {'rate' if args.rate else 'cumulative'} discharge of {len(args.runs)} run(s)")
+    return 0
+
+
+def _parse_limits(text: str):
+    parts = [s for s in text.split(",") if s.strip()]
+    try:
+        vals = tuple(float(s) for s in parts)
+    except ValueError:
+        vals = ()
+    if len(vals) != 4 or not (vals[0] < vals[1] and vals[2] < vals[3]):
+        raise ValueError(f"--limits '{text}': expected x_min,x_max,y_min,y_max with "
+                         "x_min < x_max and y_min < y_max")
+    return vals
+
+
+def load_snapshot(path, k: int) -> dict:
+    """Snapshot ``k`` of an output file with its time, the first snapshot's positions and the
+    walls present at that time: dict with position, velocity, radius, material, time, index,
+    position0, y0 (first snapshot's heights), walls (S, 2, 2)."""
+    import h5py
+    import numpy as np
+    import yaml
+
+    with h5py.File(path, "r") as f:
+        snaps = f.get("snapshots")
+        names = sorted(snaps.keys()) if snaps is not None else []
+        if not names:
+            raise ValueError(f"{path}: no /snapshots (add a 'snapshots' diagnostic to the "
+                             "config)")
+        if not -len(names) <= k < len(names):
+            raise ValueError(f"--snapshot {k}: {path} has {len(names)} snapshots "
+                             f"(0..{len(names) - 1}, or negative from the end)")
+        g = snaps[names[k]]
+        out = {key: g[key][()] for key in ("position", "velocity", "radius", "material")
+               if key in g}
+        out["time"] = float(g.attrs["time"])
+        out["index"] = names.index(names[k])
+        out["position0"] = snaps[names[0]]["position"][()]
+        out["y0"] = out["position0"][:, 1]
+        walls = np.zeros((0, 2, 2))
+        if "walls" in f and len(f["walls/a"]):
+            a, b = f["walls/a"][()], f["walls/b"][()]
+            ids = [w.decode() for w in f["walls/id"][()]]
+            removed = _removal_times(yaml.safe_load(f.attrs.get("config_yaml", "")) or {})
+            keep = np.array([removed.get(w, np.inf) > out["time"] for w in ids])
+            walls = np.stack([a, b], axis=1)[keep]
+        out["walls"] = walls
+    return out
+
+
+def _removal_times(raw: dict) -> dict[str, float]:
+    """Wall id -> removal time (``remove_at`` and ``events``, groups expanded) of a resolved
+    config; walls of a geometry builder are included when the config validates here."""
+    try:
+        from granflow.config import validate
+
+        cfg = validate(raw)
+        walls = [w.model_dump() for w in cfg.all_walls()]
+        events = [e.model_dump() for e in cfg.events]
+    except (ValueError, OSError, AttributeError):  # other plugins or an older config layout
+        walls = [w for w in raw.get("walls") or [] if isinstance(w, dict)]
+        events = [e for e in raw.get("events") or [] if isinstance(e, dict)]
+    times: dict[str, float] = {}
+    for w in walls:
+        if w.get("remove_at") is not None:
+            times[w["id"]] = float(w["remove_at"])
+    for e in events:
+        if e.get("at") is None:
+            continue
+        names = set(e.get("remove") or [])
+        for w in walls:
+            if w.get("id") in names or set(w.get("groups") or []) & names:
+                times[w["id"]] = min(float(e["at"]), times.get(w["id"], float("inf")))
+    return times
+
+
+def frame_main(args) -> int:
+    from granflow.viz import frames as fr
+
+    try:
+        limits = _parse_limits(args.limits) if args.limits else None
+        s = load_snapshot(args.run, args.snapshot)
+    except (OSError, ValueError) as exc:
+        print(f"granflow plot frame: error: {exc}", file=sys.stderr)
+        return 2
+    pos, rad = s["position"], s["radius"]
+    extra = ""
+    if args.colour_by == "layer":
+        colours = fr.colours_by_layer(fr.layer_index(s["y0"], args.layers))
+    elif args.colour_by == "speed":
+        colours, top = fr.colours_by_speed(s["velocity"], args.speed_max)
+        extra = f", colour: speed 0 .. {top:.3g} m/s"
+    elif args.colour_by == "material":
+        colours = fr.colours_by_material(s["material"])
+    else:
+        colours = fr.uniform_colours(len(pos))
+    walls = s["walls"] if len(s["walls"]) else None
+    if limits is None:
+        limits = fr.default_limits(walls, s["position0"], rad)
+    fr.render_frame(args.output, pos, rad, colours, walls, title=f"t = {s['time']:.5g} s{extra}",
+                    limits=limits, size_px=args.size_px, dpi=args.dpi)
+    print(f"{args.output}: snapshot {s['index']} (t = {s['time']:.6g} s, {len(pos)} particles)")
+    return 0

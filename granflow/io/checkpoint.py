@@ -1,0 +1,228 @@
+"""Checkpoints: the complete state of a run in one HDF5 file, to resume it bit for bit or to
+start other runs from it (``start_from`` in a config, e.g. every discharge from one filled
+and settled hopper).
+
+Layout (``/checkpoint``): attrs ``format``, ``granflow_version``, ``config_yaml``, ``step``,
+``time`` (s), ``finished``, ``output`` (the run's output file), ``material_names``,
+``segment_wall``, ``history`` (JSON lists), ``python`` (JSON: the run loop's schedule);
+``state/<array>`` every engine array (``state/pairs/<field>`` etc. for the contact buffers),
+``ids``/``slot_of`` (particle order), ``diagnostics/<k>`` each diagnostic's ``state_attrs``
+(pickled: load only checkpoints you trust, as with any pickle).
+
+Files are written to a temporary name and renamed, so a crash while writing leaves the
+previous checkpoint intact.
+"""
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+import granflow
+from granflow.engine.layout import F_T, I_NPAIRS, I_NWPAIRS, I_REBUILD, I_STEP
+
+FORMAT = 1
+_PAIR_KEEP = ("i", "j", "sh", "act", "hist", "t0", "tf")
+_WPAIR_KEEP = ("i", "w", "act", "hist", "t0", "tf")
+
+
+class CheckpointError(ValueError):
+    """A checkpoint that cannot be used for what was asked (says why)."""
+
+
+@dataclass
+class Saved:
+    path: Path
+    meta: dict
+    state: dict          # array name -> array, or buffer name -> {field: array}
+    ids: np.ndarray
+    slot_of: np.ndarray
+    python: dict
+    diagnostics: list[tuple[str, bytes]]
+
+    @property
+    def finished(self) -> bool:
+        return bool(self.meta.get("finished", False))
+
+
+def path_for(output: str | Path) -> Path:
+    """Where a run with this output file keeps its checkpoint."""
+    p = Path(output)
+    return p.with_name(p.stem + ".checkpoint.h5")
+
+
+def save(sim, path: str | Path, finished: bool = False, output: str | Path | None = None) -> Path:
+    """Write the complete state of ``sim`` (between kernel chunks) to ``path``."""
+    from granflow.config.loader import dump_yaml
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
+    st = sim.state
+    with h5py.File(tmp, "w") as f:
+        g = f.create_group("checkpoint")
+        a = g.attrs
+        a["format"] = FORMAT
+        a["granflow_version"] = granflow.__version__
+        a["created"] = time.strftime("%Y-%m-%dT%H:%M:%S%z")
+        a["config_yaml"] = dump_yaml(sim.cfg)
+        a["step"] = sim.step
+        a["time"] = sim.time
+        a["finished"] = bool(finished)
+        a["output"] = "" if output is None else str(output)
+        a["kernel"] = sim.selection.describe()
+        a["material_names"] = json.dumps(sim.material_names)
+        a["segment_wall"] = json.dumps(sim.segment_wall)
+        a["history"] = json.dumps([h.name for h in sim.law.history])
+        a["contact_model"] = sim.law.name
+        a["python"] = json.dumps({
+            "started": sim.started, "next_sample": sim.next_sample, "resorts": sim.resorts,
+            "stop_reason": sim.stop_reason, "wall_seconds": sim.wall_seconds,
+            "snapshots": len(sim.out.snapshot_times) if sim.out is not None else 0})
+        sg = g.create_group("state")
+        for name, v in vars(st).items():
+            if isinstance(v, np.ndarray):
+                sg.create_dataset(name, data=v)
+            elif isinstance(v, dict):
+                sub = sg.create_group(name)
+                for k, arr in v.items():
+                    sub.create_dataset(k, data=arr)
+        g.create_dataset("ids", data=sim.ids)
+        g.create_dataset("slot_of", data=sim.slot_of)
+        dg = g.create_group("diagnostics")
+        for k, d in enumerate(sim.diagnostics):
+            blob = pickle.dumps({n: getattr(d, n) for n in d.state_attrs})
+            ds = dg.create_dataset(str(k), data=np.void(blob))
+            ds.attrs["name"] = d.name
+    os.replace(tmp, path)
+    return path
+
+
+def load(path: str | Path) -> Saved:
+    path = Path(path)
+    if not path.exists():
+        raise CheckpointError(f"checkpoint '{path}' does not exist (a run writes "
+                              "<output stem>.checkpoint.h5 beside its output)")
+    with h5py.File(path, "r") as f:
+        if "checkpoint" not in f:
+            raise CheckpointError(f"'{path}' is not a granflow checkpoint (no /checkpoint group)")
+        g = f["checkpoint"]
+        meta = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in g.attrs.items()}
+        if int(meta["format"]) != FORMAT:
+            raise CheckpointError(f"'{path}': checkpoint format {meta['format']}, this granflow "
+                                  f"reads format {FORMAT}")
+        state: dict = {}
+        for name, obj in g["state"].items():
+            if isinstance(obj, h5py.Group):
+                state[name] = {k: obj[k][()] for k in obj}
+            else:
+                state[name] = obj[()]
+        diags = [(g["diagnostics"][k].attrs["name"], g["diagnostics"][k][()].tobytes())
+                 for k in sorted(g["diagnostics"], key=int)]
+        return Saved(path, meta, state, g["ids"][()], g["slot_of"][()],
+                     json.loads(meta["python"]), diags)
+
+
+def particle_arrays(saved: Saved, material_index: dict[str, int]) -> dict[str, np.ndarray]:
+    """The saved particles (in their slot order) with materials matched by name."""
+    names = json.loads(saved.meta["material_names"])
+    missing = sorted({names[m] for m in np.unique(saved.state["mat"])} - set(material_index))
+    if missing:
+        raise CheckpointError(f"{saved.path}: its particles use material(s) "
+                              f"{', '.join(missing)}, which this config does not define "
+                              f"(defined: {', '.join(material_index)})")
+    remap = np.array([material_index.get(n, -1) for n in names], np.int64)
+    s = saved.state
+    return {"pos": s["pos"], "vel": s["vel"], "omg": s["omg"], "rad": s["rad"],
+            "mat": remap[s["mat"]], "fix": s["fix"]}
+
+
+def adopt(sim, saved: Saved, full: bool) -> None:
+    """Put a saved state into a freshly built ``sim``.
+
+    full: resume the same run, every array and the run loop's schedule as saved (the config
+    must be the saved one). Otherwise (``start_from``): keep this config's everything but take
+    the particles' contacts with their history and, when the walls are the same segments,
+    the walls' positions and their contacts.
+    """
+    st = sim.state
+    if full:
+        for name, v in saved.state.items():
+            cur = getattr(st, name, None)
+            if isinstance(cur, dict):
+                setattr(st, name, {k: np.array(a) for k, a in v.items()})
+            elif isinstance(cur, np.ndarray):
+                if cur.shape != v.shape and name not in _GROWABLE:
+                    raise CheckpointError(f"{saved.path}: saved array '{name}' has shape "
+                                          f"{v.shape}, this run has {cur.shape}")
+                setattr(st, name, np.array(v))
+        sim.ids = np.array(saved.ids)
+        sim.slot_of = np.array(saved.slot_of)
+        py = saved.python
+        sim.started = py["started"]
+        sim.next_sample = py["next_sample"]
+        sim.resorts = py["resorts"]
+        sim.stop_reason = py["stop_reason"]
+        sim.wall_seconds = py["wall_seconds"]
+        if len(saved.diagnostics) != len(sim.diagnostics):
+            raise CheckpointError(f"{saved.path}: {len(saved.diagnostics)} diagnostics saved, "
+                                  f"the config has {len(sim.diagnostics)}")
+        for d, (name, blob) in zip(sim.diagnostics, saved.diagnostics, strict=True):
+            if name != d.name:
+                raise CheckpointError(f"{saved.path}: saved diagnostic '{name}' where the config "
+                                      f"has '{d.name}'")
+            for k, v in pickle.loads(blob).items():  # noqa: S301 - the user's own checkpoint
+                setattr(d, k, v)
+        return
+    sim.ids = np.array(saved.ids)
+    sim.slot_of = np.array(saved.slot_of)
+    same_law = (saved.meta["contact_model"] == sim.law.name
+                and json.loads(saved.meta["history"]) == [h.name for h in sim.law.history]
+                and saved.state["pairs"]["hist"].shape[1] == st.pairs["hist"].shape[1])
+    sim.adopted_contacts = same_law
+    if same_law:
+        _take_pairs(st, "pairs", "spairs", saved.state["pairs"], _PAIR_KEEP)
+        st.pf = np.zeros((len(st.pairs["i"]), st.pf.shape[1]))
+        st.jlist = np.zeros(len(st.pairs["i"]), np.int64)
+        st.sim_i[I_NPAIRS] = saved.state["sim_i"][I_NPAIRS]
+    same_walls = json.loads(saved.meta["segment_wall"]) == sim.segment_wall
+    sim.adopted_walls = same_walls
+    if same_walls:
+        st.wa[:] = saved.state["wa"]
+        st.wb[:] = saved.state["wb"]
+        if same_law:
+            _take_pairs(st, "wpairs", "swpairs", saved.state["wpairs"], _WPAIR_KEEP)
+            st.wf = np.zeros((len(st.wpairs["i"]), 2))
+            st.sim_i[I_NWPAIRS] = saved.state["sim_i"][I_NWPAIRS]
+    if sim.cfg.start_from.time == "continue":
+        st.sim_f[F_T] = saved.state["sim_f"][F_T]
+    else:  # contact creation times restart with the clock
+        for buf in (st.pairs, st.wpairs):
+            buf["t0"][:] = 0.0
+            buf["tf"][:] = 0.0
+    st.sim_i[I_STEP] = 0
+    st.sim_i[I_REBUILD] = 1
+
+
+_GROWABLE = {"events", "cell_head", "pf", "wf", "jlist"}
+
+
+def _take_pairs(st, name: str, scratch: str, saved: dict, keep: tuple[str, ...]) -> None:
+    """Replace a contact buffer by the saved one (its capacity), keeping this run's widths of
+    the stored-force and normal columns (they depend on the kernel's capabilities)."""
+    cur = getattr(st, name)
+    cap = len(saved["i"])
+    new = {}
+    for k, a in cur.items():
+        if k in keep:
+            new[k] = np.array(saved[k])
+        else:
+            new[k] = np.zeros((cap, *a.shape[1:]), a.dtype)
+    setattr(st, name, new)
+    setattr(st, scratch, {k: np.zeros_like(a) for k, a in new.items()})

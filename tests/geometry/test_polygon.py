@@ -1,0 +1,104 @@
+"""Polygon helpers: areas, containment, distances and intersections against hand results."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from granflow.geometry import polygon
+
+SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+# an L shape (non-convex), counter-clockwise, area 3
+ELL = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]])
+
+
+def test_area_either_orientation_and_segment():
+    assert polygon.area(SQUARE) == pytest.approx(1.0)
+    assert polygon.area(SQUARE[::-1]) == pytest.approx(1.0)
+    assert polygon.signed_area(SQUARE[::-1]) == pytest.approx(-1.0)
+    assert polygon.area(ELL) == pytest.approx(3.0)
+    assert polygon.area([[0, 0], [0, 1]]) == 0.0
+    assert polygon.area([[0, 0], [2, 0], [0, 3]]) == pytest.approx(3.0)
+
+
+def test_bad_shapes_rejected():
+    with pytest.raises(ValueError, match="k >= 2"):
+        polygon.as_polygon([[0.0, 0.0]])
+    with pytest.raises(ValueError, match="finite"):
+        polygon.as_polygon([[0.0, 0.0], [np.nan, 1.0], [1.0, 1.0]])
+
+
+def test_contains_even_odd():
+    pts = np.array([[0.5, 0.5], [1.5, 0.5], [1.5, 1.5], [0.5, 1.5], [-0.1, 0.5], [2.1, 0.5]])
+    assert polygon.contains(ELL, pts).tolist() == [True, True, False, True, False, False]
+    assert polygon.contains(SQUARE, [0.5, 0.5]).tolist() == [True]
+    assert not polygon.contains([[0, 0], [0, 1]], [[0.0, 0.5]]).any()
+
+
+def test_distance_to_boundary():
+    pts = np.array([[0.5, 0.5], [0.5, 0.1], [2.0, 0.5], [2.0, 2.0], [1.5, 1.5]])
+    d = polygon.distance_to_boundary(SQUARE, pts)
+    assert d == pytest.approx([0.5, 0.1, 1.0, np.sqrt(2.0), np.sqrt(0.5)])
+    # the reflex corner of the L
+    assert polygon.distance_to_boundary(ELL, [[1.5, 1.5], [1.2, 1.3]]) == pytest.approx([0.5, 0.2])
+    # a segment: distance to the segment only (no closing edge)
+    seg = [[0.0, 0.0], [0.0, 1.0]]
+    assert polygon.distance_to_boundary(seg, [[0.3, 0.5], [0.0, 1.5]]) == pytest.approx([0.3, 0.5])
+
+
+def test_bounding_box():
+    assert polygon.bounding_box(ELL) == (0.0, 0.0, 2.0, 2.0)
+
+
+@pytest.mark.parametrize("q, expected", [
+    (SQUARE + [0.5, 0.5], 0.25),                  # overlapping corners
+    (SQUARE + [3.0, 0.0], 0.0),                   # disjoint
+    (SQUARE * 0.5 + [0.25, 0.25], 0.25),          # nested
+    (SQUARE + [1.0, 0.0], 0.0),                   # touching along an edge, outside
+    (np.array([[0.0, 0.0], [0.5, 0.0], [0.5, 1.0], [0.0, 1.0]]), 0.5),   # shares three edges
+    (SQUARE * 3 - 0.5, 1.0),                      # contains the square
+])
+def test_intersection_area_squares(q, expected):
+    assert polygon.intersection_area(SQUARE, q) == pytest.approx(expected, abs=1e-12)
+    assert polygon.intersection_area(q[::-1], SQUARE) == pytest.approx(expected, abs=1e-12)
+
+
+def test_intersection_area_nonconvex():
+    # the L against the square [0.5, 1.5]^2: pieces [0.5,1.5]x[0.5,1] plus [0.5,1]x[1,1.5]
+    assert polygon.intersection_area(ELL, SQUARE + 0.5) == pytest.approx(0.5 + 0.25)
+    # a half triangle sharing its vertical edge with the L's left side
+    tri = np.array([[0.0, 0.2], [0.5, 0.2], [0.0, 0.8]])
+    assert polygon.intersection_area(ELL, tri) == pytest.approx(polygon.area(tri))
+
+
+def _monte_carlo(p, q, n=200_000, seed=1):
+    rng = np.random.default_rng(seed)
+    x0, y0, x1, y1 = polygon.bounding_box(p)
+    pts = rng.uniform([x0, y0], [x1, y1], (n, 2))
+    frac = np.mean(polygon.contains(p, pts) & polygon.contains(q, pts))
+    return frac * (x1 - x0) * (y1 - y0)
+
+
+def test_intersection_area_triangle_vs_monte_carlo():
+    q = np.array([[0.3, -0.5], [2.5, 1.6], [-0.4, 1.7]])
+    assert polygon.intersection_area(ELL, q) == pytest.approx(_monte_carlo(ELL, q), abs=0.02)
+
+
+coord = st.floats(-2.0, 2.0, allow_nan=False)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(coord, coord), min_size=30, max_size=30))
+def test_numba_kernels_agree_with_numpy(pts):
+    pts = np.array(pts)
+    verts = np.ascontiguousarray(np.vstack([ELL, [[0.0, 0.0], [0.0, 1.0]]]))
+    inside = polygon.contains(ELL, pts)
+    dist = polygon.distance_to_boundary(ELL, pts)
+    dseg = polygon.distance_to_boundary(verts[6:], pts)
+    for (x, y), c, d, ds in zip(pts, inside, dist, dseg, strict=True):
+        if d > 1e-9:       # on the boundary either answer is fine
+            assert polygon.contains_nb(verts, 0, 6, x, y) == c
+        assert polygon.distance_nb(verts, 0, 6, x, y) == pytest.approx(d, abs=1e-12)
+        assert polygon.distance_nb(verts, 6, 8, x, y) == pytest.approx(ds, abs=1e-12)
+        assert not polygon.contains_nb(verts, 6, 8, x, y)
