@@ -5,6 +5,7 @@ import math
 from typing import Literal
 
 import numpy as np
+from granflow_plugins.walls._motion import window_jumps
 from numba import njit
 from pydantic import Field, model_validator
 
@@ -53,7 +54,7 @@ class ConstantVelocity(WallDriver):
 
     @classmethod
     def velocity_jumps(cls, p: ConstantParams):
-        return (p.start,) if p.stop is None else (p.start, p.stop)
+        return window_jumps(p)
 
     @classmethod
     def pack(cls, p: ConstantParams):

@@ -15,6 +15,7 @@ import math
 from typing import Literal
 
 import numpy as np
+from granflow_plugins.walls._motion import unit_direction
 from granflow_plugins.walls.sinusoidal import SinusoidalParams
 from numba import njit
 from pydantic import Field
@@ -84,8 +85,8 @@ class Pulsed(WallDriver):
         for a, b in cls._windows(p, t):
             origin = a if p.phase_rule == "restart" else p.start
             x += v / w * (math.sin(w * (b - origin) + p.phase) - math.sin(w * (a - origin) + p.phase))
-        norm = math.hypot(*p.direction)
-        return x * p.direction[0] / norm, x * p.direction[1] / norm
+        dx, dy = unit_direction(p)
+        return x * dx, x * dy
 
     @classmethod
     def velocity_jumps(cls, p: PulsedParams):
@@ -101,8 +102,7 @@ class Pulsed(WallDriver):
 
     @classmethod
     def pack(cls, p: PulsedParams):
-        norm = math.hypot(*p.direction)
+        dx, dy = unit_direction(p)
         return np.array([p.peak_velocity, p.omega, p.phase, p.start,
-                         math.inf if p.stop is None else p.stop,
-                         p.direction[0] / norm, p.direction[1] / norm, p.t_on, p.t_off,
+                         math.inf if p.stop is None else p.stop, dx, dy, p.t_on, p.t_off,
                          1.0 if p.phase_rule == "restart" else 0.0])

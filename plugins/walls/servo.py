@@ -18,7 +18,11 @@ import math
 from typing import Literal
 
 import numpy as np
-from granflow_plugins.walls._motion import check_direction_and_window
+from granflow_plugins.walls._motion import (
+    check_direction_and_window,
+    unit_direction,
+    window_jumps,
+)
 from numba import njit
 from pydantic import Field, model_validator
 
@@ -78,10 +82,10 @@ class Servo(WallDriver):
 
     @classmethod
     def velocity_jumps(cls, p: ServoParams):
-        return (p.start,) if p.stop is None else (p.start, p.stop)
+        return window_jumps(p)
 
     @classmethod
     def pack(cls, p: ServoParams):
-        norm = math.hypot(*p.direction)
-        return np.array([p.stress, p.depth, p.gain, p.max_speed, p.direction[0] / norm,
-                         p.direction[1] / norm, p.start, math.inf if p.stop is None else p.stop])
+        dx, dy = unit_direction(p)
+        return np.array([p.stress, p.depth, p.gain, p.max_speed, dx, dy, p.start,
+                         math.inf if p.stop is None else p.stop])

@@ -12,7 +12,11 @@ import math
 from typing import Literal
 
 import numpy as np
-from granflow_plugins.walls._motion import check_direction_and_window
+from granflow_plugins.walls._motion import (
+    check_direction_and_window,
+    unit_direction,
+    window_jumps,
+)
 from numba import njit
 from pydantic import Field, model_validator
 
@@ -81,16 +85,15 @@ class Sinusoidal(WallDriver):
         s = min(max(t, p.start), stop) - p.start
         w = p.omega
         x = p.peak_velocity / w * (math.sin(w * s + p.phase) - math.sin(p.phase))
-        norm = math.hypot(*p.direction)
-        return x * p.direction[0] / norm, x * p.direction[1] / norm
+        dx, dy = unit_direction(p)
+        return x * dx, x * dy
 
     @classmethod
     def velocity_jumps(cls, p: SinusoidalParams):
-        return (p.start,) if p.stop is None else (p.start, p.stop)
+        return window_jumps(p)
 
     @classmethod
     def pack(cls, p: SinusoidalParams):
-        norm = math.hypot(*p.direction)
+        dx, dy = unit_direction(p)
         return np.array([p.peak_velocity, p.omega, p.phase, p.start,
-                         math.inf if p.stop is None else p.stop,
-                         p.direction[0] / norm, p.direction[1] / norm])
+                         math.inf if p.stop is None else p.stop, dx, dy])
