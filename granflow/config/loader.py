@@ -15,7 +15,7 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ValidationError
 
-from granflow.config.schema import config_model
+from granflow.config.schema import PARTICLE_SOURCES, config_model, particle_source_problem
 
 
 class ConfigError(ValueError):
@@ -229,11 +229,9 @@ def validate(raw: dict, source: str = "config"):
         problems = format_errors(exc, model, raw)
         # the cross-section checks only run on valid sections; the particle source can be
         # checked on the raw mapping already, so it is reported with the other errors
-        sources = [k for k in ("particles", "generate", "start_from") if raw.get(k)]
-        if len(sources) != 1 and not any(p.startswith("particles: give exactly one")
-                                         for p in problems):
-            problems.append("particles: give exactly one of particles (a list), generate or "
-                            f"start_from (got: {', '.join(sources) or 'none'})")
+        source = particle_source_problem([k for k in PARTICLE_SOURCES if raw.get(k)])
+        if source and source not in problems:
+            problems.append(source)
         raise ConfigError(problems, source) from None
     problems = check_initial_overlaps(cfg)
     if problems:

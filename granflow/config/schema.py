@@ -163,6 +163,17 @@ class Check(Strict):
     atol: float = Field(0.0, ge=0, description="absolute tolerance")
 
 
+PARTICLE_SOURCES = ("particles", "generate", "start_from")
+
+
+def particle_source_problem(present: list[str]) -> str | None:
+    """The error for a config that does not give exactly one particle source, else None."""
+    if len(present) == 1:
+        return None
+    return ("particles: give exactly one of particles (a list), generate or start_from "
+            f"(got: {', '.join(present) or 'none'})")
+
+
 def _union(classes: list[type]):
     if not classes:
         return None
@@ -253,10 +264,9 @@ def _build(registry: Registry) -> type[BaseModel]:
         def _cross_references(self):
             law = registry.get("contact_model", self.contact_model.kind)
             problems: list[str] = []
-            sources = [k for k in ("particles", "generate", "start_from") if getattr(self, k)]
-            if len(sources) != 1:
-                problems.append("particles: give exactly one of particles (a list), generate or "
-                                f"start_from (got: {', '.join(sources) or 'none'})")
+            source = particle_source_problem([k for k in PARTICLE_SOURCES if getattr(self, k)])
+            if source:
+                problems.append(source)
             if self.generate is not None:
                 g = self.generate
                 if g.material not in self.materials:

@@ -63,6 +63,7 @@ from granflow.engine.layout import (
     STATUS_RESORT,
 )
 from granflow.engine.state import EngineState
+from granflow.io import checkpoint
 from granflow.laws.mixing import combine_friction
 from granflow.plugin_api.registry import Registry, get_registry
 
@@ -91,8 +92,6 @@ class Simulation:
     """
 
     def __init__(self, cfg, registry: Registry | None = None, restore=None):
-        from granflow.io import checkpoint
-
         self.cfg = cfg
         self.registry = registry or get_registry()
         reg = self.registry
@@ -166,8 +165,6 @@ class Simulation:
         cfg = self.cfg
         index = {n: k for k, n in enumerate(self.material_names)}
         if saved is not None:
-            from granflow.io import checkpoint
-
             return checkpoint.particle_arrays(saved, index)
         if cfg.generate is not None:
             from granflow.geometry.generate import generate
@@ -208,12 +205,10 @@ class Simulation:
         index = {n: k for k, n in enumerate(self.material_names)}
         segs = []
         self.segment_wall: list[str] = []
-        self.segment_groups: list[tuple[str, ...]] = []
         for w in self.walls:
             for a, b in zip(w.points[:-1], w.points[1:], strict=True):
                 segs.append((w, a, b))
                 self.segment_wall.append(w.id)
-                self.segment_groups.append(tuple(w.groups))
         st = self.state
         driver_rows = []
         by_id: dict[str, tuple[int, int]] = {}
@@ -243,18 +238,16 @@ class Simulation:
 
     def wall_names(self) -> list[str]:
         """Wall ids, then wall group names."""
-        groups = sorted({g for gs in self.segment_groups for g in gs})
-        return list(dict.fromkeys(self.segment_wall)) + groups
+        return list(dict.fromkeys(self.segment_wall)) + sorted(self.cfg.wall_groups())
 
     def segments_of(self, name: str) -> np.ndarray:
-        """Segment indices of a wall group, or else of a wall id."""
-        pairs = list(zip(self.segment_wall, self.segment_groups, strict=True))
-        hit = [k for k, (_, gs) in enumerate(pairs) if name in gs] or \
-            [k for k, (w, _) in enumerate(pairs) if w == name]
-        if not hit:
+        """Segment indices of a wall group, or else of a wall id (as the config resolves them)."""
+        try:
+            ids = set(self.cfg.resolve_walls([name]))
+        except ValueError:
             raise ValueError(f"unknown wall or group '{name}' (known: "
-                             f"{', '.join(self.wall_names()) or 'none'})")
-        return np.array(hit, np.int64)
+                             f"{', '.join(self.wall_names()) or 'none'})") from None
+        return np.array([k for k, w in enumerate(self.segment_wall) if w in ids], np.int64)
 
     def _build_tables(self) -> tuple:
         names = self.material_names
@@ -468,8 +461,8 @@ class Simulation:
             self.stop_reason = reason
 
     def start_diagnostics(self) -> None:
-        """Call every diagnostic's ``start`` and schedule its first sample (once per run; a
-        run restored from a checkpoint arrives started)."""
+        """Call every diagnostic's ``start``, schedule its first sample and do the run's first
+        re-sort (once per run; a run restored from a checkpoint arrives started)."""
         if self.started:
             return
         for d in self.diagnostics:
