@@ -112,14 +112,16 @@ def _run_chunk_names(k) -> list[str]:
     return _arg_names(k.run_chunk)[1:]
 
 
-def run_lammps(workdir: Path, tag: str, steps: int, ranks: int) -> float | None:
-    """LAMMPS particle-steps/s from the 'Loop time' of the timed run, or None."""
-    lmp = shutil.which("lmp")
-    cmd = [lmp, "-in", str(HERE / "lammps" / "in.bench_bed"), "-var", "tag", tag,
+def lammps_log(workdir: Path, deck: str, tag: str, steps: int, ranks: int,
+               variables: dict | None = None) -> str:
+    """Run ``lammps/DECK`` in workdir/run on ``ranks`` MPI ranks; returns its screen output."""
+    cmd = [shutil.which("lmp"), "-in", str(HERE / "lammps" / deck), "-var", "tag", tag,
            "-var", "nsteps", str(steps), "-log", "none"]
+    for k, v in (variables or {}).items():
+        cmd += ["-var", k, str(v)]
     if ranks > 1:
         cmd = ["mpirun", "--allow-run-as-root", "--bind-to", "core", "-np", str(ranks), *cmd]
-    logf = workdir / f"lmp_{tag}_{ranks}.txt"
+    logf = workdir / f"lmp_{deck}_{tag}_{ranks}.txt"
     # LAMMPS gets the environment granflow found, not the OpenMP settings granflow made for its
     # own threads (a spinning wait policy would slow MPI ranks pinned to the same cores)
     env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
@@ -128,12 +130,44 @@ def run_lammps(workdir: Path, tag: str, steps: int, ranks: int) -> float | None:
     with open(logf, "w") as f:
         subprocess.run(cmd, cwd=workdir / "run", stdout=f, stderr=subprocess.STDOUT, check=False,
                        env=env)
-    loops = re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+)",
-                       logf.read_text())
+    return logf.read_text()
+
+
+def loop_pss(log: str) -> float | None:
+    """Particle-steps/s from the 'Loop time' of the timed (second) run, or None."""
+    loops = re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+)", log)
     if len(loops) < 2:
         return None
     t, nsteps, atoms = loops[-1]
     return int(atoms) * int(nsteps) / float(t)
+
+
+def run_lammps(workdir: Path, tag: str, steps: int, ranks: int) -> float | None:
+    """LAMMPS particle-steps/s from the 'Loop time' of the timed run, or None."""
+    return loop_pss(lammps_log(workdir, "in.bench_bed", tag, steps, ranks))
+
+
+def deck_setup(deck: str) -> str:
+    """A bench deck's set-up: everything before its 'compute ke' (no output, no runs)."""
+    return (HERE / "lammps" / deck).read_text().split("compute ke")[0]
+
+
+def lammps_dump(workdir: Path, setup: str, tag: str, columns: str, extra: str = "",
+                run: str = "run 0") -> np.ndarray | None:
+    """The per-atom dump columns (sorted by id, id dropped) of the last snapshot of ``run``
+    after the deck set-up ``setup`` and the commands ``extra``; None if LAMMPS wrote none."""
+    (workdir / "run" / "in.forces").write_text(
+        setup + f"dump d all custom 1 forces.dump id {columns}\n"
+        f"dump_modify d format float %.17g sort id\n{extra}{run}\n")
+    dump = workdir / "run" / "forces.dump"
+    dump.unlink(missing_ok=True)
+    subprocess.run(["lmp", "-in", "in.forces", "-var", "tag", tag, "-log", "none"],
+                   cwd=workdir / "run", capture_output=True, check=False)
+    if not dump.exists():
+        return None
+    lines = dump.read_text().splitlines()
+    start = max(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS")) + 1
+    return np.array([[float(v) for v in line.split()[1:]] for line in lines[start:]])
 
 
 def force_check(workdir: Path) -> list[str]:
@@ -142,21 +176,13 @@ def force_check(workdir: Path) -> list[str]:
     from granflow.config import validate
     from granflow.engine.simulation import Simulation
 
-    deck = workdir / "run" / "in.forces"
-    deck.write_text((HERE / "lammps" / "in.bench_bed").read_text().split("compute ke")[0]
-                    + "dump d all custom 1 forces.dump id fx fy\ndump_modify d format float "
-                    "%.17g sort id\ncompute pl all pair/local fx fy\n"
-                    "compute pa all property/local patom1 patom2\n"
-                    "dump dl all local 1 pairs.dump c_pa[1] c_pa[2] c_pl[1] c_pl[2]\n"
-                    "dump_modify dl format float %.17g\nrun 0\n")
-    subprocess.run(["lmp", "-in", "in.forces", "-var", "tag", "1k", "-log", "none"],
-                   cwd=workdir / "run", capture_output=True, check=False)
-    dump = workdir / "run" / "forces.dump"
-    if not dump.exists():
-        return "force check: LAMMPS wrote no dump"
-    lines = dump.read_text().splitlines()
-    start = next(i for i, line in enumerate(lines) if line.startswith("ITEM: ATOMS")) + 1
-    f_lmp = np.array([[float(v) for v in line.split()[1:3]] for line in lines[start:]])
+    f_lmp = lammps_dump(workdir, deck_setup("in.bench_bed"), "1k", "fx fy",
+                        "compute pl all pair/local fx fy\n"
+                        "compute pa all property/local patom1 patom2\n"
+                        "dump dl all local 1 pairs.dump c_pa[1] c_pa[2] c_pl[1] c_pl[2]\n"
+                        "dump_modify dl format float %.17g\n")
+    if f_lmp is None:
+        return ["force check: LAMMPS wrote no dump"]
     sim = Simulation(validate(lammps_equivalent_config(1, steps=1)))
     sim.advance(1)
     st = sim.state
@@ -172,7 +198,8 @@ def force_check(workdir: Path) -> list[str]:
             sign = 1.0 if i < j else -1.0  # granflow stores the force on the lower index
             lmp_pairs[(min(i, j), max(i, j))] = (sign * float(fx), sign * float(fy))
         n = int(st.sim_i[1])
-        ours = {(int(i), int(j)): (fx, fy) for i, j, act, (fx, fy, _) in
+        # pf rows: force on i (fx, fy), tangential force, rolling torque
+        ours = {(int(i), int(j)): (f[0], f[1]) for i, j, act, f in
                 zip(st.pairs["i"][:n], st.pairs["j"][:n], st.pairs["act"][:n], st.pf[:n],
                     strict=True) if act}
         touching = {k for k, f in lmp_pairs.items() if f != (0.0, 0.0)}

@@ -8,10 +8,13 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from granflow.config.expressions import ExpressionError, evaluate
 from granflow.config.loader import dump_yaml
 from granflow.engine.layout import FIX_REMOVED
 from granflow.engine.simulation import RunInterrupted, Simulation
+from granflow.engine.slot_simulation import SlotSimulation
 from granflow.io import checkpoint
 from granflow.io.hdf5 import RunWriter
 
@@ -84,6 +87,27 @@ def contact_table(sim: Simulation) -> tuple[list[str], list[str]]:
     return lines, warnings
 
 
+def slot_table(sim) -> tuple[list[str], list[str]]:
+    """For a slot-engine run: the sub-models and their time-step hints against dt."""
+    lines, warnings = [], []
+    for key, h in sim.timestep_hints().items():
+        lines.append(f"  {key}: time-step hint {h:.4g} s ({h / sim.dt:.3g} x dt)")
+        if sim.dt > h:
+            warnings.append(f"WARNING {key}: dt = {sim.dt:.4g} s exceeds its time-step hint "
+                            f"{h:.4g} s; reduce dt or integration.safety")
+    if not lines:
+        lines.append("  (no sub-model gives a time-step hint)")
+    return lines, warnings
+
+
+def _write_walls(writer, sim) -> None:
+    st = sim.state
+    if isinstance(sim, SlotSimulation):
+        writer.wall_shapes(st.W.kind, st.W.geo, sim.wall_ids)
+    else:
+        writer.walls(st.wa, st.wb, sim.segment_wall)
+
+
 def derived_values(sim: Simulation) -> dict:
     st = sim.state
     return {"mass": sim.in_config_order(st.mass).tolist(),
@@ -96,10 +120,16 @@ def derived_values(sim: Simulation) -> dict:
 def final_state(sim: Simulation) -> dict[str, float]:
     st = sim.state
     out = {}
+    dim = st.pos.shape[1]
+    axes = "xyz"[:dim]
     for k in range(min(len(st.pos), 100)):
         s = sim.slot(k)
-        for name, v in (("x", st.pos[s, 0]), ("y", st.pos[s, 1]), ("vx", st.vel[s, 0]),
-                        ("vy", st.vel[s, 1]), ("spin", st.omg[s])):
+        items = [(a, st.pos[s, n]) for n, a in enumerate(axes)]
+        items += [(f"v{a}", st.vel[s, n]) for n, a in enumerate(axes)]
+        spin = np.atleast_1d(st.omg[s])
+        items += ([("spin", spin[0])] if len(spin) == 1
+                  else [(f"spin_{a}", spin[n]) for n, a in enumerate("xyz")])
+        for name, v in items:
             out[f"final.particle.{k}.{name}"] = float(v)
     out["final.time"] = sim.time
     out["final.kinetic_energy"] = sim.kinetic_energy()
@@ -165,6 +195,22 @@ def _hms(seconds: float) -> str:
     return f"{s // 3600:d}:{s % 3600 // 60:02d}:{s % 60:02d}"
 
 
+def build_simulation(cfg, registry=None, restore=None) -> Simulation:
+    """``Simulation(cfg)`` with the checkpoint named by the config's ``start_from`` loaded and
+    passed in (the engine reads no files); ``restore``, a loaded checkpoint of this config,
+    continues that run instead. A config with ``contact`` (sub-model slots) runs on the slot
+    engine (``SlotSimulation``, 2D or 3D)."""
+    if cfg.contact is not None:
+        if restore is not None:
+            raise ValueError("resuming is not available on the slot engine yet (`contact:` "
+                             "configs); rerun the config")
+        return SlotSimulation(cfg, registry=registry)
+    start = None
+    if cfg.start_from is not None and restore is None:
+        start = checkpoint.load(cfg.start_from.checkpoint)
+    return Simulation(cfg, registry=registry, restore=restore, start=start)
+
+
 def run_experiment(cfg, out_path: str | Path | None = None, echo=print,
                    progress: bool = True, resume=None) -> RunResult:
     """Run (or, with ``resume`` = a loaded checkpoint of this config, continue) one experiment.
@@ -172,11 +218,14 @@ def run_experiment(cfg, out_path: str | Path | None = None, echo=print,
     With an output file, the complete state is checkpointed beside it (<stem>.checkpoint.h5)
     every ``output.checkpoint_every`` s of wall time, on Ctrl-C and at the end; the final one
     is what ``start_from`` and ``--resume`` read."""
-    sim = Simulation(cfg, restore=resume)
+    sim = build_simulation(cfg, restore=resume)
     st = sim.state
     echo(f"granflow run: {cfg.title or 'untitled'}" + (f" (resumed at step {sim.step}, "
                                                        f"t = {sim.time:.6g} s)" if resume else ""))
-    echo(f"  {len(st.pos)} particles, {len(st.wa)} wall segments; kernel {sim.selection.describe()}")
+    slots = isinstance(sim, SlotSimulation)
+    nw = len(st.W.kind) if slots else len(st.wa)
+    walls = f"{nw} wall{'s' if nw != 1 else ''}" if slots else f"{nw} wall segments"
+    echo(f"  {len(st.pos)} particles, {walls}; kernel {sim.selection.describe()}")
     if sim.generation is not None:
         echo(f"  generated: {sim.generation.summary()}")
     if cfg.start_from is not None and resume is None:
@@ -185,9 +234,10 @@ def run_experiment(cfg, out_path: str | Path | None = None, echo=print,
              f"{'as saved' if sim.adopted_walls else 'from this config (segments differ)'}")
     t_crit = sim.critical_timestep()
     how = "fixed" if cfg.integration.dt != "auto" else f"auto = {cfg.integration.safety} x t_crit"
-    echo(f"  dt {sim.dt:.4g} s ({how}; t_crit = sqrt(m_min/k) = {t_crit:.4g} s), "
+    crit = "smallest sub-model dt hint" if slots else "t_crit = sqrt(m_min/k)"
+    echo(f"  dt {sim.dt:.4g} s ({how}; {crit} = {t_crit:.4g} s), "
          f"{sim.n_steps} steps = {sim.n_steps * sim.dt:.5g} s")
-    lines, warnings = contact_table(sim)
+    lines, warnings = slot_table(sim) if slots else contact_table(sim)
     echo("  resolved contact parameters (worst case: lightest particles):")
     for line in lines + warnings:
         echo(line)
@@ -204,8 +254,10 @@ def run_experiment(cfg, out_path: str | Path | None = None, echo=print,
         else:
             writer = RunWriter(out_path, dump_yaml(cfg), sim.registry.manifest(),
                                kernel=sim.selection.describe(), dt=sim.dt, n_steps=sim.n_steps)
-            writer.walls(st.wa, st.wb, sim.segment_wall)
-        ckpt_path = checkpoint.path_for(out_path)
+            _write_walls(writer, sim)
+        ckpt_path = None if slots else checkpoint.path_for(out_path)
+        if slots:
+            echo("  note: checkpoints are not written by the slot engine yet")
     sim.out = writer
 
     def save_checkpoint(s: Simulation, finished: bool = False) -> None:
@@ -236,7 +288,7 @@ def run_experiment(cfg, out_path: str | Path | None = None, echo=print,
         for d in sim.diagnostics:  # also without an output file (e.g. pictures' animation)
             d.finish(sim, writer)
         if writer is not None:
-            writer.walls(st.wa, st.wb, sim.segment_wall)
+            _write_walls(writer, sim)
             writer.summary(measured, wall_seconds=sim.wall_seconds,
                            stop_reason=sim.stop_reason or "", interrupted=interrupted is not None)
             writer.close()

@@ -49,3 +49,25 @@ def granflow_diagnostics():
 
     return [EnergyBalance, CollisionRecorder, TimeSeries, Snapshots, PythonHook, Flow,
             WallForces, Porosity, UnbalancedForce, Pictures]
+
+
+@hookimpl
+def granflow_submodels():
+    from granflow_plugins.contact_damping.mass_viscous import MassViscousSlot
+    from granflow_plugins.contact_damping.tsuji import Tsuji
+    from granflow_plugins.contact_damping.viscoelastic import Viscoelastic
+    from granflow_plugins.contact_damping.viscous import ViscousSlot
+    from granflow_plugins.normal.hertz import HertzNormal
+    from granflow_plugins.normal.hooke import HookeNormal
+    from granflow_plugins.normal.hysteretic import HystereticNormal
+    from granflow_plugins.normal.luding import LudingNormal
+    from granflow_plugins.rolling.epsd import Epsd
+    from granflow_plugins.rolling.sds import RollingSds
+    from granflow_plugins.tangential.linear_history import LinearHistory
+    from granflow_plugins.tangential.mindlin import Mindlin
+    from granflow_plugins.twisting.marshall import Marshall
+    from granflow_plugins.twisting.sds import TwistingSds
+
+    return [HookeNormal, HertzNormal, HystereticNormal, LudingNormal, ViscousSlot,
+            MassViscousSlot, Viscoelastic, Tsuji, LinearHistory, Mindlin, Epsd, RollingSds,
+            TwistingSds, Marshall]

@@ -122,7 +122,10 @@ def test_start_from_takes_particles_contacts_and_walls(tmp_path):
     nxt["diagnostics"] = []
     from granflow.engine.simulation import Simulation
 
-    sim = Simulation(build(nxt))
+    cfg = build(nxt)
+    with pytest.raises(ValueError, match="start_from|starts from"):
+        Simulation(cfg)  # the engine reads no files: the caller loads the checkpoint
+    sim = Simulation(cfg, start=checkpoint.load(ckpt))
     assert sim.adopted_contacts and sim.adopted_walls
     assert sim.time == 0.0
     assert np.array_equal(sim.in_config_order(sim.state.pos),

@@ -150,7 +150,8 @@ def test_every_shipped_config_validates_and_runs(tmp_path):
     later = [p for p in paths if "start_from" in read_yaml(p)]
     written: dict[str, str] = {}
     for k, p in enumerate([p for p in paths if p not in later] + later):
-        over = ["integration.duration=null", "integration.steps=50",
+        # one thread: the slot engine then compiles its serial cycle (half the compile time)
+        over = ["integration.duration=null", "integration.steps=50", "threads=1",
                 f"output.path={tmp_path / f'{k}.h5'}"]
         raw = read_yaml(p)
         if "start_from" in raw:

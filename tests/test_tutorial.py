@@ -63,6 +63,12 @@ def _check(log: str) -> None:
     assert "power_law" in log and "granflow-power-law" in log
     assert re.search(r"16 checks in .*: (\d+ passed|.*skip)", log) and "FAIL" not in log, log
     assert "C12_analytic_properties" in log
+    # section 5: the normal-slot sub-model, its pytest suite, both examples and check-plugin
+    assert "submodel.normal.stiff_spring" in log and "granflow-stiff-spring" in log
+    assert re.search(r"7 checks in .*: 6 passed, 1 skipped", log), log
+    for chk in ("S8_engine_2d", "S9_engine_3d"):
+        assert re.search(rf"PASS +{chk}", log), log
+    assert log.count("[PASS] speed after the collision equals the approach speed") == 2, log
 
 
 def test_tutorial_in_this_environment(tmp_path):

@@ -1,6 +1,6 @@
 # Thesis example case 2 (TwoBalls4.DAT): two balls d = 1 m, centres 2 m apart, +-50 m/s
 # head-on, dt = 1e-6 s, particle kn = ks = 1e8 N/m (contact kn = 5e7), density 1, spins fixed,
-# normal viscous damping beta_n, tension disabled (notension). Expected (PHYSICS.md, damped oscillator):
+# normal viscous damping beta_n, tension disabled (notension). Expected (docs/physics.md, damped oscillator):
 # the force ends at t_f = (pi - atan2(2 eta omega, omega^2 - eta^2)) / omega, e_n from Eq. 4.31.  Vary: --set damping.0.beta_n=0.5
 title: "thesis case 2: head-on collision, normal dashpot, tension disabled"
 materials:

@@ -1,6 +1,6 @@
 # Thesis example case 2 (TwoBalls4.DAT): two balls d = 1 m, centres 2 m apart, +-50 m/s
 # head-on, dt = 1e-6 s, particle kn = ks = 1e8 N/m (contact kn = 5e7), density 1, spins fixed,
-# normal viscous damping beta_n, tension allowed. Expected (PHYSICS.md, damped oscillator):
+# normal viscous damping beta_n, tension allowed. Expected (docs/physics.md, damped oscillator):
 # e_n = exp(-pi eta / omega), t_c = pi / omega.  Vary: --set damping.0.beta_n=0.5
 title: "thesis case 2: head-on collision, normal dashpot, tension allowed"
 materials:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from granflow.analysis import shear, shear_report
+from granflow.studies import shear, shear_report
 
 OUT = Path(__file__).resolve().parents[1] / "figures" / "shear"
 

@@ -1,4 +1,4 @@
-"""Closed-form results the engine is checked against (PHYSICS.md).
+"""Closed-form results the engine is checked against (docs/physics.md, section 10).
 
 All functions are plain Python on floats, SI units.
 """
@@ -33,7 +33,7 @@ def _oscillator(k: float, m: float, beta: float) -> tuple[float, float]:
 def hooke_dashpot_collision(k: float, m: float, beta: float, tension: bool) -> dict[str, float]:
     """Central collision of a linear spring k (N/m) with a normal dashpot of critical ratio beta,
     reduced mass m (kg). Returns e_n and t_c (s): with tension the overlap lasts pi/omega;
-    without tension the force ends when k*delta + gamma*ddelta = 0 (PHYSICS.md), at t_f."""
+    without tension the force ends when k*delta + gamma*ddelta = 0 (docs/physics.md), at t_f."""
     eta, omega = _oscillator(k, m, beta)
     if tension:
         return {"e_n": math.exp(-math.pi * eta / omega), "t_c": math.pi / omega}

@@ -1,18 +1,23 @@
-"""``granflow new-plugin NAME [--dir DIR]``: write a separately installable contact-model
-package (its own pyproject with the ``granflow`` entry point, a working linear law to edit,
-conformance tests, an example config and a README).
+"""``granflow new-plugin NAME [--dir DIR] [--slot SLOT]``: write a separately installable
+contact-law package (its own pyproject with the ``granflow`` entry point, a working linear law
+to edit, conformance tests, example configs and a README).
 
-NAME is the contact model's ``kind`` (letters, digits, '_'); the distribution is called
-``granflow-<name>`` and the import package ``granflow_<name>``. Then::
+NAME is the law's ``kind`` (letters, digits, '_'); the distribution is called
+``granflow-<name>`` and the import package ``granflow_<name>``. Without ``--slot`` the package
+holds a whole contact model (``granflow_contact_models``, the 2D engine); with ``--slot normal``
+it holds a normal-slot sub-model (``granflow_submodels``, the ABI of ``granflow.abi``: one
+source for 2D and 3D) with a 2D and a 3D example. Then::
 
     pip install -e DIR/granflow-<name>
-    granflow check-plugin granflow-<name>
+    granflow check-plugin granflow-<name>        # or, for a sub-model: normal.<name>
 """
 from __future__ import annotations
 
 import re
 import sys
 from pathlib import Path
+
+from granflow.abi import ABI_VERSION, SLOTS
 
 FILES = {
     "pyproject.toml": '''\
@@ -168,42 +173,253 @@ pytest                                # the same suite as tests (pytest -k C6 fo
 }
 
 
+SLOT_FILES = {
+    "normal": {
+        "pyproject.toml": FILES["pyproject.toml"].replace(
+            "A granflow contact model: {name}", "A granflow normal sub-model: {name}"),
+        "src/{pkg}/__init__.py": '''\
+"""{dist}: publishes the ``{name}`` normal sub-model to granflow."""
+from granflow.plugin_api import hookimpl
+
+__version__ = "0.1.0"
+
+
+@hookimpl
+def granflow_submodels():
+    from {pkg}.model import {cls}
+
+    return [{cls}]
+''',
+        "src/{pkg}/model.py": '''\
+"""The ``{name}`` normal sub-model (edit me): a linear normal spring.
+
+    f_n = k_n delta  (delta > 0; 0 otherwise),   k_n = k_i k_j / (k_i + k_j)
+
+delta: overlap (m); k_n: the contact stiffness, the particles' springs ``kn`` (N/m) in series
+(ball-wall: the ball's and the wall material's). Stored energy f_n^2 / (2 k_n) (J). The kernel
+works in the contact frame (granflow.abi), so this one source runs in 2D and in 3D. Document
+your law, its units and its source here: this text is what `granflow plugins` and the
+conformance report show.
+"""
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from numba import njit
+from pydantic import BaseModel, ConfigDict, Field
+
+from granflow.abi import G_DELTA, O_FN, O_KN, O_U
+from granflow.laws.mixing import series
+from granflow.plugin_api import PluginParams, SubModel
+
+KN = 0  # position in the coefficient vector made by pack()
+
+
+class {cls}Material(BaseModel):
+    """Per-material parameters (beside granflow's own density and friction)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    kn: float = Field(gt=0, allow_inf_nan=False, description="particle normal stiffness",
+                      json_schema_extra={{"unit": "N/m"}})
+
+
+class {cls}Params(PluginParams):
+    """Model-wide options of the contact.normal section."""
+
+    kind: Literal["{name}"] = "{name}"
+
+
+@njit
+def kernel(g, c, h, out):
+    d = g[G_DELTA]
+    kn = c[KN]
+    out[O_KN] = kn  # dF_n/d(delta): what damping and rolling slots read
+    if d > 0.0:
+        fn = kn * d
+        out[O_FN] = fn
+        out[O_U] += 0.5 * fn * fn / kn
+
+
+class {cls}(SubModel):
+    """Linear normal spring, the particles' springs in series (the template law: replace it)."""
+
+    slot = "normal"
+    name = "{name}"
+    abi_version = {abi}  # the granflow.abi.ABI_VERSION this kernel was written against
+    Params = {cls}Params
+    MaterialParams = {cls}Material
+    kernel = kernel
+    flags = frozenset({{"elastic"}})  # conserves energy by itself
+    # parameter sets the conformance suite runs the sub-model with (two different materials)
+    examples = ({{"materials": [{{"kn": 1e6}}, {{"kn": 2e6}}]}},)
+
+    @classmethod
+    def pack(cls, params, mat_i, mat_j, wall):
+        return np.array([series(mat_i.kn, mat_j.kn)])
+
+    @classmethod
+    def timestep_hint(cls, coeff, m_eff, r_eff):
+        # t_c / 10 of the undamped pair: `dt: auto` runs at `safety` times the smallest hint;
+        # a coarser step lets the integration error create energy (checks S8, S9)
+        return 0.1 * math.pi * math.sqrt(m_eff / coeff[KN])
+''',
+        "tests/test_conformance.py": '''\
+"""The sub-model passes granflow's conformance suite (one test per check: pytest -k S9) and
+its example configs run, in 3D and in 2D, with their checks passing."""
+from pathlib import Path
+
+import pytest
+
+from granflow.testing import PluginConformance
+
+from {pkg}.model import {cls}
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+class Test{cls}(PluginConformance):
+    plugin = {cls}
+    # expected_failures = {{"S9_engine_3d": "why this law knowingly fails it"}}
+
+
+def test_found_through_the_entry_point():
+    from granflow.plugin_api.registry import discover
+
+    assert discover().get("submodel", "normal.{name}") is {cls}
+
+
+@pytest.mark.parametrize("config", ["collision3d.yaml", "collision2d.yaml"])
+def test_example_runs_and_its_checks_pass(config):
+    from granflow.config import load_config
+    from granflow.experiment import run_experiment
+
+    res = run_experiment(load_config(EXAMPLES / config), None, echo=lambda *a: None,
+                         progress=False)
+    assert res.checks and res.passed, [c.detail for c in res.checks]
+''',
+        "examples/collision3d.yaml": '''\
+# Two spheres meet head-on in 3D; the {name} spring is elastic, so they come apart at their
+# approach speed. Run: granflow run examples/collision3d.yaml
+title: head-on collision with the {name} normal sub-model, 3D
+dimension: 3
+materials:
+  bead: {{density: 2500, friction: 0.3, kn: 2.0e6, kt: 2.0e6}}
+contact:
+  normal: {{kind: {name}}}
+  tangential: {{kind: linear_history}}
+particles:
+  - {{x: -0.0102, y: 0, z: 0, radius: 0.01, material: bead, vx: 0.2}}
+  - {{x: 0.0102, y: 0, z: 0, radius: 0.01, material: bead, vx: -0.2}}
+gravity: [0, 0, 0]
+integration: {{dt: 2.0e-7, duration: 2.0e-3}}
+checks:
+  - label: speed after the collision equals the approach speed (elastic law)
+    measured: final.particle.1.vx
+    expected: "0.2"
+    rtol: 1.0e-3
+''',
+        "examples/collision2d.yaml": '''\
+# The same collision in 2D (disks in the x-y plane), with the same plugin source.
+# Run: granflow run examples/collision2d.yaml
+title: head-on collision with the {name} normal sub-model, 2D
+dimension: 2
+materials:
+  bead: {{density: 2500, friction: 0.3, kn: 2.0e6, kt: 2.0e6}}
+contact:
+  normal: {{kind: {name}}}
+  tangential: {{kind: linear_history}}
+particles:
+  - {{x: -0.0102, y: 0, radius: 0.01, material: bead, vx: 0.2}}
+  - {{x: 0.0102, y: 0, radius: 0.01, material: bead, vx: -0.2}}
+gravity: [0, 0]
+integration: {{dt: 2.0e-7, duration: 2.0e-3}}
+checks:
+  - label: speed after the collision equals the approach speed (elastic law)
+    measured: final.particle.1.vx
+    expected: "0.2"
+    rtol: 1.0e-3
+''',
+        "README.md": '''\
+# {dist}
+
+A granflow normal sub-model (contact slot), `{name}`, packaged on its own: one source that
+runs in 2D and in 3D beside any damping, tangential, rolling or twisting sub-model.
+
+```bash
+pip install -e .                          # granflow finds it through [project.entry-points.granflow]
+granflow check-plugin normal.{name}       # the conformance suite, readable report
+granflow run examples/collision3d.yaml    # the same collision in 3D ...
+granflow run examples/collision2d.yaml    # ... and in 2D
+python -m pytest                          # the same suite as tests, plus the examples
+```
+
+Use it in a config as `contact: {{normal: {{kind: {name}}}, tangential: {{kind: linear_history}}}}`
+with the material key `kn` (N/m).
+''',
+    },
+}
+"""Files written for ``--slot SLOT``, per supported slot."""
+
+
 def add_parser(sub) -> None:
-    p = sub.add_parser("new-plugin", help="write a new contact-model plugin package",
+    p = sub.add_parser("new-plugin", help="write a new contact-law plugin package",
                        description=__doc__.split("\n\n", 1)[1])
-    p.add_argument("name", help="the contact model's kind, e.g. my_law")
+    p.add_argument("name", help="the law's kind, e.g. my_law")
     p.add_argument("--dir", default=".", help="folder to create granflow-<name>/ in (default: .)")
     p.add_argument("--force", action="store_true", help="overwrite an existing folder's files")
+    p.add_argument("--slot", default=None, metavar="SLOT",
+                   help="write a sub-model for this contact slot instead of a whole contact "
+                   f"model (supported: {', '.join(SLOT_FILES)})")
     p.set_defaults(func=main)
 
 
-def scaffold(name: str, where: str | Path = ".", force: bool = False) -> Path:
+def _files(slot: str | None) -> dict[str, str]:
+    if slot is None:
+        return FILES
+    if slot not in SLOT_FILES:
+        allowed = ", ".join(SLOT_FILES)
+        why = (f"scaffolding a {slot} sub-model is not supported yet" if slot in SLOTS else
+               f"not a contact slot (the slots are {', '.join(SLOTS)})")
+        raise ValueError(f"--slot {slot!r}: {why}; allowed: {allowed}")
+    return SLOT_FILES[slot]
+
+
+def scaffold(name: str, where: str | Path = ".", force: bool = False,
+             slot: str | None = None) -> Path:
     if not re.fullmatch(r"[a-z][a-z0-9_]*", name):
         raise ValueError(f"'{name}': use lower-case letters, digits and '_', starting with a "
                          "letter")
+    files = _files(slot)
     dist = f"granflow-{name.replace('_', '-')}"
     pkg = f"granflow_{name}"
     cls = "".join(part.title() for part in name.split("_"))
     root = Path(where) / dist
     if root.exists() and any(root.iterdir()) and not force:
         raise FileExistsError(f"{root} exists and is not empty (use --force to overwrite)")
-    for rel, text in FILES.items():
+    for rel, text in files.items():
         path = root / rel.format(pkg=pkg)
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text.format(name=name, dist=dist, pkg=pkg, cls=cls))
+        path.write_text(text.format(name=name, dist=dist, pkg=pkg, cls=cls, abi=ABI_VERSION))
     return root
 
 
 def main(args) -> int:
+    slot = getattr(args, "slot", None)
     try:
-        root = scaffold(args.name, args.dir, args.force)
+        root = scaffold(args.name, args.dir, args.force, slot)
     except (ValueError, FileExistsError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     print(f"wrote {root}/")
-    for rel in FILES:
+    for rel in _files(slot):
         print(f"  {rel.format(pkg=f'granflow_{args.name}')}")
-    dist = root.name
-    print(f"next:\n  pip install -e {root}\n  granflow check-plugin {dist}\n"
-          f"  granflow run {root}/examples/collision.yaml")
+    if slot is None:
+        print(f"next:\n  pip install -e {root}\n  granflow check-plugin {root.name}\n"
+              f"  granflow run {root}/examples/collision.yaml")
+    else:
+        print(f"next:\n  pip install -e {root}\n  granflow check-plugin {slot}.{args.name}\n"
+              f"  granflow run {root}/examples/collision3d.yaml\n"
+              f"  granflow run {root}/examples/collision2d.yaml")
     return 0

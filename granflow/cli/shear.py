@@ -14,8 +14,8 @@ import sys
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    from granflow.analysis.shear_data import EXAMPLES
-    from granflow.analysis.shear_locus import METHODS
+    from granflow.studies.shear_data import EXAMPLES
+    from granflow.studies.shear_locus import METHODS
 
     p = subparsers.add_parser(
         "shear",
@@ -42,7 +42,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from granflow.analysis import shear
+    from granflow.studies import shear
 
     if (args.data is None) == (args.example is None):
         print("granflow shear: give either DATA or --example NAME", file=sys.stderr)
@@ -60,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"granflow shear: error: {exc}", file=sys.stderr)
         return 2
 
-    from granflow.analysis import shear_report
+    from granflow.studies import shear_report
 
     written = []
     if args.out:

@@ -1,5 +1,5 @@
 """``granflow verify thesis-ch4 [--out DIR] [--quick]``: regenerate the thesis' chapter 4 from
-the engine (figures with theory lines and a numeric table; granflow.analysis.thesis_ch4)."""
+the engine (figures with theory lines and a numeric table; granflow.studies.thesis_ch4)."""
 from __future__ import annotations
 
 import math
@@ -18,7 +18,7 @@ def add_parser(sub) -> None:
 
 
 def main(args) -> int:
-    from granflow.analysis import thesis_ch4
+    from granflow.studies import thesis_ch4
 
     res = thesis_ch4.run(args.out, quick=args.quick)
     worst = {

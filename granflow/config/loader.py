@@ -249,27 +249,28 @@ def load_config(path: str | Path, overrides: list[str] | None = None):
 
 
 def check_initial_overlaps(cfg) -> list[str]:
-    """Particles overlapping each other by more than the smaller radius are an error."""
+    """Particles overlapping each other by more than the smaller radius are an error (2D: in
+    the x-y plane; 3D: in space)."""
     if len(cfg.particles) < 2:
         return []
-    x = np.array([p.x for p in cfg.particles])
-    y = np.array([p.y for p in cfg.particles])
+    dim = getattr(cfg, "dimension", 2)
+    pos = np.array([(p.x, p.y, p.z)[:dim] for p in cfg.particles])
     r = np.array([p.radius for p in cfg.particles])
     cell = 2.0 * r.max()
-    keys = {}
-    cx = np.floor(x / cell).astype(np.int64)
-    cy = np.floor(y / cell).astype(np.int64)
-    for i in range(len(x)):
-        keys.setdefault((cx[i], cy[i]), []).append(i)
+    keys: dict[tuple, list[int]] = {}
+    cells = np.floor(pos / cell).astype(np.int64)
+    for i in range(len(r)):
+        keys.setdefault(tuple(cells[i]), []).append(i)
+    offsets = np.array(np.meshgrid(*[(-1, 0, 1)] * dim)).reshape(dim, -1).T
     out = []
-    for (kx, ky), members in keys.items():
-        cand = [j for dx in (-1, 0, 1) for dy in (-1, 0, 1) for j in keys.get((kx + dx, ky + dy), ())]
+    for key, members in keys.items():
+        cand = [j for off in offsets for j in keys.get(tuple(np.add(key, off)), ())]
         cand = np.array(cand)
         for i in members:
             js = cand[cand > i]
             if js.size == 0:
                 continue
-            d = np.hypot(x[js] - x[i], y[js] - y[i])
+            d = np.linalg.norm(pos[js] - pos[i], axis=1)
             overlap = r[i] + r[js] - d
             bad = overlap > np.minimum(r[i], r[js])
             for j, ov in zip(js[bad], overlap[bad], strict=True):

@@ -16,8 +16,9 @@ from typing import Annotated, Any, Literal, Union
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from granflow.geometry.generate import GenerateSpec
-from granflow.geometry.hopper import HopperGeometry
-from granflow.plugin_api.registry import Registry, get_registry
+from granflow.geometry.pack3d import PackSpec
+from granflow.plugin_api.registry import Registry, get_registry, on_registry_change
+from granflow.studies.hopper import HopperGeometry
 
 
 class Strict(BaseModel):
@@ -29,15 +30,25 @@ class Domain(Strict):
         None, description="periodic interval [xlo, xhi) in x (m); none: open")
     periodic_y: tuple[float, float] | None = Field(
         None, description="periodic interval [ylo, yhi) in y (m); none: open")
+    periodic_z: tuple[float, float] | None = Field(
+        None, description="periodic interval [zlo, zhi) in z (m; 3D only); none: open")
     sink_y: float | None = Field(
         None, description="particles whose centre falls below this height (m) are removed: "
         "frozen where they are (all velocity components fixed at 0) and out of the neighbour "
         "search, so particles that left a hopper cost nothing (flow counts still see them); "
         "their kinetic energy leaves the energy balance", json_schema_extra={"unit": "m"})
+    sink_z: float | None = Field(
+        None, description="3D: particles whose centre falls below this height (m) are removed "
+        "(as sink_y in 2D)", json_schema_extra={"unit": "m"})
+
+    @property
+    def sink(self) -> float | None:
+        """The sink height along the last axis (y in 2D, z in 3D), or None."""
+        return self.sink_z if self.sink_z is not None else self.sink_y
 
     @model_validator(mode="after")
     def _ordered(self):
-        for name in ("periodic_x", "periodic_y"):
+        for name in ("periodic_x", "periodic_y", "periodic_z"):
             iv = getattr(self, name)
             if iv is not None and not iv[1] > iv[0]:
                 raise ValueError(f"{name}: upper bound {iv[1]} must exceed lower bound {iv[0]}")
@@ -70,34 +81,91 @@ class Material(BaseModel):
     friction: float = Field(0.0, ge=0, description="Coulomb friction coefficient of the surface")
 
 
-Fixable = Literal["vx", "vy", "spin"]
+Fixable = Literal["vx", "vy", "vz", "spin"]
+Vec3 = tuple[float, float, float]
 
 
 class Particle(Strict):
     x: float = Field(description="centre x (m)")
     y: float = Field(description="centre y (m)")
+    z: float = Field(0.0, description="centre z (m; 3D)")
     radius: float = Field(gt=0, description="radius (m)", json_schema_extra={"unit": "m"})
     material: str = Field(description="name of a material")
     vx: float = Field(0.0, description="initial x velocity (m/s)")
     vy: float = Field(0.0, description="initial y velocity (m/s)")
-    spin: float = Field(0.0, description="initial angular velocity (rad/s, counter-clockwise)")
+    vz: float = Field(0.0, description="initial z velocity (m/s; 3D)")
+    spin: float | Vec3 = Field(0.0, description="initial angular velocity (rad/s): 2D a number "
+                               "(counter-clockwise), 3D a vector [wx, wy, wz]")
     fix: list[Fixable] = Field(default_factory=list,
                                description="velocity components held at their initial value")
+
+
+class Plane(Strict):
+    point: Vec3 = Field(description="a point of the plane (m)")
+    normal: Vec3 = Field(description="normal towards the particles' side (normalised)")
+
+
+class Cylinder(Strict):
+    point: Vec3 = Field(description="a point of the axis (m): the middle of a finite cylinder")
+    axis: Vec3 = Field(description="axis direction (normalised)")
+    radius: float = Field(gt=0, description="radius (m)", json_schema_extra={"unit": "m"})
+    length: float | None = Field(None, gt=0, description="length along the axis (m); none: "
+                                 "infinite", json_schema_extra={"unit": "m"})
+
+
+class Annulus(Strict):
+    centre: Vec3 = Field(description="centre (m)")
+    normal: Vec3 = Field(description="normal (normalised; the annulus is two-sided)")
+    inner_radius: float = Field(0.0, ge=0, description="radius of the hole (m): an orifice",
+                                json_schema_extra={"unit": "m"})
+    outer_radius: float = Field(gt=0, description="outer radius (m)",
+                                json_schema_extra={"unit": "m"})
+
+
+WALL_SHAPES = ("points", "plane", "triangle", "cylinder", "annulus")
 
 
 class Wall(Strict):
     id: str = Field(min_length=1, description="unique wall id (a polyline of n points makes "
                     "n-1 segments sharing it)")
-    points: list[tuple[float, float]] = Field(min_length=2, description="polyline vertices (m)")
+    points: list[tuple[float, float]] | None = Field(
+        None, min_length=2, description="2D: polyline vertices (m)")
+    plane: Plane | None = Field(None, description="3D: an infinite plane, one-sided")
+    triangle: tuple[Vec3, Vec3, Vec3] | None = Field(None, description="3D: a triangle (m)")
+    cylinder: Cylinder | None = Field(None, description="3D: a cylinder surface (two-sided)")
+    annulus: Annulus | None = Field(None, description="3D: a flat ring or disk (two-sided), "
+                                    "e.g. a silo floor with an orifice")
     material: str = Field(description="name of a material")
     groups: list[str] = Field(default_factory=list, description="group names (drivers, events "
                               "and diagnostics may name a group instead of listing wall ids)")
-    velocity: tuple[float, float] = Field((0.0, 0.0), description="constant velocity (m/s)")
+    velocity: tuple[float, float] | Vec3 = Field((0.0, 0.0), description="constant velocity "
+                                                 "(m/s; 3 components in 3D)")
     remove_at: float | None = Field(None, ge=0, description="time the wall is removed (s)")
 
     @model_validator(mode="after")
     def _segments(self):
-        for k, (a, b) in enumerate(zip(self.points[:-1], self.points[1:], strict=True)):
+        given = [k for k in WALL_SHAPES if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(f"wall '{self.id}': give exactly one shape of {', '.join(WALL_SHAPES)}"
+                             f" (got: {', '.join(given) or 'none'})")
+        if self.annulus is not None and not self.annulus.outer_radius > self.annulus.inner_radius:
+            raise ValueError(f"wall '{self.id}': annulus outer_radius must exceed inner_radius")
+        for name in ("plane", "cylinder", "annulus"):
+            shape = getattr(self, name)
+            vec = getattr(shape, "axis" if name == "cylinder" else "normal", None)
+            if vec is not None and not 0.0 < math.hypot(*vec) < math.inf:
+                raise ValueError(f"wall '{self.id}': the {name}'s direction must be a finite, "
+                                 f"non-zero vector (got {list(vec)})")
+        if self.triangle is not None:
+            a, b, c = (tuple(v) for v in self.triangle)
+            e1 = [b[k] - a[k] for k in range(3)]
+            e2 = [c[k] - a[k] for k in range(3)]
+            cross = (e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                     e1[0] * e2[1] - e1[1] * e2[0])
+            if math.hypot(*cross) == 0.0:
+                raise ValueError(f"wall '{self.id}': the triangle is degenerate (zero area)")
+        for k, (a, b) in enumerate(zip((self.points or [])[:-1], (self.points or [])[1:],
+                                       strict=True)):
             if math.hypot(b[0] - a[0], b[1] - a[1]) == 0.0:
                 raise ValueError(f"segment {k} of wall '{self.id}' has zero length")
         return self
@@ -163,15 +231,15 @@ class Check(Strict):
     atol: float = Field(0.0, ge=0, description="absolute tolerance")
 
 
-PARTICLE_SOURCES = ("particles", "generate", "start_from")
+PARTICLE_SOURCES = ("particles", "generate", "pack", "start_from")
 
 
 def particle_source_problem(present: list[str]) -> str | None:
     """The error for a config that does not give exactly one particle source, else None."""
     if len(present) == 1:
         return None
-    return ("particles: give exactly one of particles (a list), generate or start_from "
-            f"(got: {', '.join(present) or 'none'})")
+    return ("particles: give exactly one of particles (a list), generate (2D), pack (3D) or "
+            f"start_from (got: {', '.join(present) or 'none'})")
 
 
 def _union(classes: list[type]):
@@ -182,7 +250,9 @@ def _union(classes: list[type]):
     return Annotated[Union[tuple(classes)], Field(discriminator="kind")]  # noqa: UP007
 
 
+@on_registry_change
 def clear_cache() -> None:
+    """Forget the config models built so far (called when the process-wide registry changes)."""
     _build.cache_clear()
 
 
@@ -193,11 +263,12 @@ def config_model(registry: Registry | None = None) -> type[BaseModel]:
 
 @lru_cache(maxsize=8)
 def _build(registry: Registry) -> type[BaseModel]:
-    contact = _union([c.Params for c in registry.plugins["contact_model"].values()])
+    law_union = _union([c.Params for c in registry.plugins["contact_model"].values()])
+    slots = _contact_spec(registry)
     damping = _union([c.Params for c in registry.plugins["damping"].values()])
     drivers = _union([c.Params for c in registry.plugins["wall_driver"].values()])
     diags = _union([c.Params for c in registry.plugins["diagnostic"].values()])
-    if contact is None:
+    if law_union is None and slots is None:
         raise RuntimeError("no contact-model plugin is installed; see `granflow plugins`")
     Any_ = Any  # noqa: N806 - stands in for empty plugin kinds
     damping_t = list[damping] if damping is not None else list[Any_]
@@ -209,9 +280,10 @@ def _build(registry: Registry) -> type[BaseModel]:
 
         schema_version: Literal[1] = 1
         title: str = ""
-        dimension: Literal[2] = Field(2, description="2: disks (3D spheres are planned)")
+        dimension: Literal[2, 3] = Field(2, description="2: disks in the x-y plane; 3: spheres")
         domain: Domain = Domain()
-        gravity: tuple[float, float] = Field((0.0, 0.0), description="gravity (m/s^2)")
+        gravity: tuple[float, float] | Vec3 = Field(
+            (0.0, 0.0), description="gravity (m/s^2): 2 components in 2D, 3 in 3D")
         mass_model: MassModel = MassModel()
         materials: dict[str, Material] = Field(min_length=1)
         geometry: HopperGeometry | None = Field(
@@ -220,10 +292,17 @@ def _build(registry: Registry) -> type[BaseModel]:
                                           description="particles given one by one")
         generate: GenerateSpec | None = Field(
             None, description="particles generated in a region at a target porosity")
+        pack: PackSpec | None = Field(
+            None, description="3D: spheres placed at random in a box or cylinder")
         start_from: StartFrom | None = Field(None, description="particles from a saved state")
         walls: list[Wall] = Field(default_factory=list)
         events: list[Event] = Field(default_factory=list)
-        contact_model: contact
+        contact_model: law_union | None = Field(
+            None, description="a whole contact law (2D engine); or give `contact` (sub-model "
+            "slots, 2D and 3D)")
+        contact: slots | None = Field(
+            None, description="the contact law as sub-model slots: normal, damping, tangential, "
+            "rolling, twisting (the slot engine, 2D and 3D)")
         damping: damping_t = Field(default_factory=list)
         wall_drivers: drivers_t = Field(default_factory=list)
         diagnostics: diags_t = Field(default_factory=list)
@@ -262,8 +341,19 @@ def _build(registry: Registry) -> type[BaseModel]:
 
         @model_validator(mode="after")
         def _cross_references(self):
-            law = registry.get("contact_model", self.contact_model.kind)
             problems: list[str] = []
+            if (self.contact_model is None) == (self.contact is None):
+                raise ValueError("give exactly one of contact_model (a whole law, 2D) or contact "
+                                 "(sub-model slots, 2D and 3D)")
+            if self.contact is not None:
+                problems += _slot_problems(self, registry)
+                if problems:
+                    raise ValueError("\n".join(problems))
+                return self
+            if self.dimension == 3:
+                raise ValueError("dimension 3 needs the contact law as sub-model slots "
+                                 "(`contact: {normal: ..., tangential: ...}`)")
+            law = registry.get("contact_model", self.contact_model.kind)
             source = particle_source_problem([k for k in PARTICLE_SOURCES if getattr(self, k)])
             if source:
                 problems.append(source)
@@ -279,6 +369,7 @@ def _build(registry: Registry) -> type[BaseModel]:
                         problems.append(f"generate.{where}: unknown region '{r}' (the geometry "
                                         f"defines: {', '.join(regions) or 'none'}; or give "
                                         "polygon points)")
+            problems += _dimension_problems(self)
             for name, mat in self.materials.items():
                 try:
                     law.MaterialParams.model_validate(mat.model_extra or {})
@@ -337,3 +428,179 @@ def _build(registry: Registry) -> type[BaseModel]:
             return self
 
     return RunConfig
+
+
+class _SlotOptions(Strict):
+    """Engine-level options of a contact law given as slots (the slots' own parameters are in
+    their sections)."""
+
+    fn_crit: Literal["total", "elastic"] = Field(
+        "total", description="the normal force the Coulomb-type limits use: total (|elastic + "
+        "damping|, LAMMPS) or elastic (the spring alone, PFC); a normal slot may set its own")
+    lever_arm: Literal["radius", "contact_point"] = Field(
+        "radius", description="distance from a centre to the contact point used for contact "
+        "velocities and torques: radius (R, PFC and the thesis) or contact_point (R - delta/2, "
+        "LAMMPS GRANULAR)")
+    friction_rule: Literal["min", "harmonic", "geometric"] = Field(
+        "min", description="how two surfaces' friction coefficients combine; PFC uses the "
+        "minimum")
+
+
+def _contact_spec(registry: Registry):
+    """The ``contact:`` model (one optional section per slot) for the installed sub-models;
+    None if no sub-model is installed."""
+    from pydantic import create_model
+
+    from granflow.abi import SLOTS
+
+    subs = list(registry.plugins.get("submodel", {}).values())
+    if not subs:
+        return None
+    fields: dict[str, Any] = {}
+    for slot in SLOTS:
+        classes = [c.Params for c in subs if c.slots()[0] == slot]
+        if not classes:
+            continue
+        required = slot in ("normal",)
+        fields[slot] = ((_union(classes) if required else _union(classes) | None),
+                        Field(... if required else None,
+                              description=f"the {slot} sub-model (kind: "
+                              f"{', '.join(sorted(c.name for c in subs if c.slots()[0] == slot))})"))
+    return create_model("ContactSlots", __base__=_SlotOptions, **fields)
+
+
+def _slot_problems(cfg, registry: Registry) -> list[str]:
+    """Cross-checks of a config whose law is given as slots."""
+    from granflow.abi import SLOTS
+
+    problems: list[str] = []
+    spec = cfg.contact
+    chosen: dict[str, type] = {}
+    for slot in SLOTS:
+        p = getattr(spec, slot, None)
+        if p is None:
+            continue
+        cls = registry.get("submodel", f"{slot}.{p.kind}")
+        for s in cls.slots():
+            if s in chosen and s != slot:
+                problems.append(f"contact.{s}: filled by the composite '{cls.name}' of "
+                                f"contact.{slot}; leave it out")
+            chosen[s] = cls
+    if "tangential" not in chosen:
+        problems.append("contact.tangential: required (e.g. {kind: linear_history})")
+    if "twisting" in chosen and cfg.dimension == 2:
+        problems.append("contact.twisting: twisting resistance exists only in 3D")
+    provides = set().union(*[c.provides for c in chosen.values()])
+    for slot, cls in chosen.items():
+        missing = set(cls.requires) - provides - {"contact_radius"}
+        if missing:
+            problems.append(f"contact.{slot}: '{cls.name}' needs {', '.join(sorted(missing))}, "
+                            "which no chosen sub-model provides")
+    keys: dict[str, type] = {}
+    for cls in dict.fromkeys(chosen.values()):
+        if cls.MaterialParams is not None:
+            for k in cls.MaterialParams.model_fields:
+                keys[k] = cls
+    allowed = ", ".join(["density", "friction", *keys])
+    for name, mat in cfg.materials.items():
+        extra = mat.model_extra or {}
+        for k in extra:
+            if k not in keys:
+                problems.append(f"materials.{name}.{k}: unknown key for the chosen sub-models; "
+                                f"allowed keys: {allowed}")
+        for cls in dict.fromkeys(chosen.values()):
+            mp = cls.MaterialParams
+            if mp is None:
+                continue
+            try:
+                mp.model_validate({k: v for k, v in extra.items() if k in mp.model_fields})
+            except ValidationError as exc:
+                for e in exc.errors():
+                    loc = ".".join(str(x) for x in ("materials", name, *e["loc"]))
+                    got = "" if e["type"] == "missing" else f" (got {e.get('input')!r})"
+                    problems.append(f"{loc}: {e['msg']}{got} [{'/'.join(cls.slots())} sub-model "
+                                    f"'{cls.name}']")
+    mats = sorted(cfg.materials)
+    for k, p in enumerate(cfg.particles):
+        if p.material not in cfg.materials:
+            problems.append(f"particles.{k}.material: unknown material '{p.material}' "
+                            f"(defined: {', '.join(mats)})")
+        elif cfg.materials[p.material].density is None:
+            problems.append(f"materials.{p.material}.density: required, particle {k} uses it")
+    ids = set()
+    for k, w in enumerate(cfg.walls):
+        if w.material not in cfg.materials:
+            problems.append(f"walls.{k}.material: unknown material '{w.material}' "
+                            f"(defined: {', '.join(mats)})")
+        if w.id in ids:
+            problems.append(f"walls.{k}.id: duplicate wall id '{w.id}'")
+        ids.add(w.id)
+    source = particle_source_problem([k for k in PARTICLE_SOURCES if getattr(cfg, k)])
+    if source:
+        problems.append(source)
+    if cfg.generate is not None or cfg.start_from is not None or cfg.geometry is not None:
+        problems.append("generate, start_from and geometry are not available with `contact` "
+                        "slots yet: give particles one by one or pack them (3D), and walls "
+                        "one by one")
+    if cfg.pack is not None:
+        if cfg.dimension != 3:
+            problems.append("pack: 3D only (in 2D use generate)")
+        if cfg.pack.material not in cfg.materials:
+            problems.append(f"pack.material: unknown material '{cfg.pack.material}' "
+                            f"(defined: {', '.join(sorted(cfg.materials))})")
+        elif cfg.materials[cfg.pack.material].density is None:
+            problems.append(f"materials.{cfg.pack.material}.density: required, pack uses it")
+    if cfg.wall_drivers:
+        problems.append("wall_drivers: not available with `contact` slots yet (walls may have a "
+                        "constant velocity)")
+    for k, d in enumerate(cfg.damping):
+        cls = registry.get("damping", d.kind)
+        if cls.scope != "particle":
+            problems.append(f"damping.{k}: '{d.kind}' is a contact dashpot of the whole-law "
+                            "engine; with slots put the dashpot in contact.damping (e.g. "
+                            "{kind: viscous, beta_n: 0.3})")
+    for k, e in enumerate(cfg.events):
+        try:
+            cfg.resolve_walls(e.remove)
+        except ValueError as exc:
+            problems.append(f"events.{k}.remove: {exc}")
+    problems += _dimension_problems(cfg)
+    return problems
+
+
+def _dimension_problems(cfg) -> list[str]:
+    """What in a config does not fit its dimension."""
+    problems: list[str] = []
+    dim = cfg.dimension
+    if len(cfg.gravity) != dim:
+        problems.append(f"gravity: {dim} components in {dim}D (got {len(cfg.gravity)})")
+    if dim == 2:
+        if cfg.domain.periodic_z is not None:
+            problems.append("domain.periodic_z: only in 3D")
+        if cfg.domain.sink_z is not None:
+            problems.append("domain.sink_z: only in 3D (2D: sink_y)")
+    else:
+        if cfg.domain.sink_y is not None:
+            problems.append("domain.sink_y: 2D only; in 3D use sink_z (removal below a height "
+                            "in z)")
+        if cfg.mass_model.kind == "disk":
+            problems.append("mass_model.kind: 'disk' only exists in 2D")
+    for k, p in enumerate(cfg.particles):
+        if dim == 2:
+            if p.z != 0.0 or p.vz != 0.0:
+                problems.append(f"particles.{k}: z and vz exist only in 3D")
+            if isinstance(p.spin, tuple):
+                problems.append(f"particles.{k}.spin: a number (rad/s about z) in 2D")
+            if "vz" in p.fix:
+                problems.append(f"particles.{k}.fix: 'vz' exists only in 3D")
+        elif not isinstance(p.spin, tuple) and p.spin != 0.0:
+            problems.append(f"particles.{k}.spin: a vector [wx, wy, wz] in 3D")
+    for k, w in enumerate(cfg.walls):
+        if dim == 2 and w.points is None:
+            problems.append(f"walls.{k} ('{w.id}'): 2D walls are polylines (points)")
+        if dim == 3 and w.points is not None:
+            problems.append(f"walls.{k} ('{w.id}'): points (polylines) are 2D walls; in 3D use "
+                            "plane, triangle, cylinder or annulus")
+        if len(w.velocity) != dim and any(w.velocity):
+            problems.append(f"walls.{k}.velocity: {dim} components in {dim}D")
+    return problems

@@ -143,9 +143,11 @@ def sanitise_engine_cache() -> None:
         h.update(p.name.encode())
         h.update(p.read_bytes())
     digest = h.hexdigest()
-    from granflow.engine import energy, neighbours
+    from granflow.engine import energy, frame, neighbours, step, verlet, walls
 
-    cached = (neighbours.rebuild, neighbours.build_csr, energy.energy_pass)
+    cached = (neighbours.rebuild, neighbours.build_csr, energy.energy_pass, verlet.rebuild,
+              step.energy_pass, step.move_walls, step.remove_walls, walls.wall_normal,
+              walls.translate, frame.contact_frame, frame.kinematics, frame.assemble)
     stamp = Path(cached[0]._cache.cache_path) / "granflow-engine-sources.sha256"
     if stamp.exists() and stamp.read_text() == digest:
         return

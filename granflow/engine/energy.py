@@ -8,7 +8,8 @@ energy; the elastic energy is the state of the contact springs at t_n. Then
 
     kinetic + strain + slip + dashpot + local - gravity - walls - constraint = const
 
-holds to the integrator's own (second-order) error. Units: J.
+holds to the integrator's own (second-order) error. Units: J. The terms are defined in
+docs/physics.md (energy bookkeeping).
 """
 from __future__ import annotations
 

@@ -63,7 +63,6 @@ from granflow.engine.layout import (
     STATUS_RESORT,
 )
 from granflow.engine.state import EngineState
-from granflow.io import checkpoint
 from granflow.laws.mixing import combine_friction
 from granflow.plugin_api.registry import Registry, get_registry
 
@@ -88,10 +87,13 @@ class Simulation:
 
     ``restore``: a checkpoint (``granflow.io.checkpoint.load``) of this same config to continue
     from, bit for bit. A config with ``start_from`` takes its particles, contacts and walls
-    from a checkpoint of another run instead.
+    from a checkpoint of another run instead: pass that one, loaded, as ``start``
+    (``granflow.experiment.build_simulation`` loads it). The engine does not read files: a
+    saved state is any object with ``particle_arrays(material_index)`` and
+    ``adopt(sim, full)`` (:class:`granflow.io.checkpoint.Saved`).
     """
 
-    def __init__(self, cfg, registry: Registry | None = None, restore=None):
+    def __init__(self, cfg, registry: Registry | None = None, restore=None, start=None):
         self.cfg = cfg
         self.registry = registry or get_registry()
         reg = self.registry
@@ -126,8 +128,15 @@ class Simulation:
         self.generation = None  # the GenerationResult when particles were generated
         n_segments = sum(len(w.points) - 1 for w in self.walls)
         saved = restore
+        if start is not None and cfg.start_from is None:
+            raise ValueError("start= is the loaded checkpoint of the config's start_from, but "
+                             "this config has no start_from")
         if saved is None and cfg.start_from is not None:
-            saved = checkpoint.load(cfg.start_from.checkpoint)
+            if start is None:
+                raise ValueError(f"the config starts from {cfg.start_from.checkpoint}: pass it, "
+                                 "loaded (granflow.io.checkpoint.load), as start=, or build the "
+                                 "run with granflow.experiment.build_simulation(cfg)")
+            saved = start
         particles = self._particle_arrays(saved)
         # history: the contact model's columns, then the engine's rolling torque if enabled
         width = len(self.law.history) + (1 if self.selection.rolling else 0)
@@ -156,7 +165,7 @@ class Simulation:
         self.next_sample: list[int | None] = []
         self.diagnostics = [c(p, self) for c, p in zip(diag_classes, cfg.diagnostics, strict=True)]
         if saved is not None:
-            checkpoint.adopt(self, saved, full=restore is not None)
+            saved.adopt(self, full=restore is not None)
 
     # -- building -----------------------------------------------------------------------------
     def _particle_arrays(self, saved) -> dict[str, np.ndarray]:
@@ -165,7 +174,7 @@ class Simulation:
         cfg = self.cfg
         index = {n: k for k, n in enumerate(self.material_names)}
         if saved is not None:
-            return checkpoint.particle_arrays(saved, index)
+            return saved.particle_arrays(index)
         if cfg.generate is not None:
             from granflow.geometry.generate import generate
 

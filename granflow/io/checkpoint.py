@@ -38,6 +38,10 @@ class CheckpointError(ValueError):
 
 @dataclass
 class Saved:
+    """A loaded checkpoint. ``Simulation(cfg, restore=saved)`` / ``start=saved`` builds a run
+    from it through :meth:`particle_arrays` and :meth:`adopt` (the engine does not import
+    this module)."""
+
     path: Path
     meta: dict
     state: dict          # array name -> array, or buffer name -> {field: array}
@@ -49,6 +53,14 @@ class Saved:
     @property
     def finished(self) -> bool:
         return bool(self.meta.get("finished", False))
+
+    def particle_arrays(self, material_index: dict[str, int]) -> dict[str, np.ndarray]:
+        """:func:`particle_arrays` of this checkpoint."""
+        return particle_arrays(self, material_index)
+
+    def adopt(self, sim, full: bool) -> None:
+        """:func:`adopt`: put this checkpoint into a freshly built ``sim``."""
+        adopt(sim, self, full)
 
 
 def path_for(output: str | Path) -> Path:

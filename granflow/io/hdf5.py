@@ -86,9 +86,10 @@ class RunWriter:
             g.create_dataset(name, data=np.asarray(a))
         self.snapshot_times.append(t)
         self.snapshot_sizes.append(len(arrays["position"]))
+        self.dim = int(np.shape(arrays["position"])[1]) if np.ndim(arrays["position"]) == 2 else 2
         self.f.flush()
         if k % 20 == 0:  # keep the sidecar current without rewriting it at every snapshot
-            write_xdmf(self.path, self.snapshot_times, self.snapshot_sizes)
+            write_xdmf(self.path, self.snapshot_times, self.snapshot_sizes, self.dim)
 
     def walls(self, a: np.ndarray, b: np.ndarray, ids: list[str]) -> None:
         if "walls" in self.f:
@@ -96,6 +97,16 @@ class RunWriter:
         g = self.f.create_group("walls")
         g.create_dataset("a", data=a)
         g.create_dataset("b", data=b)
+        g.create_dataset("id", data=np.array(ids, dtype="S"))
+
+    def wall_shapes(self, kind: np.ndarray, geo: np.ndarray, ids: list[str]) -> None:
+        """The slot engine's walls: kind (granflow.engine.constants WALL_*) and geometry rows
+        (m) per primitive, and the wall id of each."""
+        if "walls" in self.f:
+            del self.f["walls"]
+        g = self.f.create_group("walls")
+        g.create_dataset("kind", data=kind)
+        g.create_dataset("geometry", data=geo)
         g.create_dataset("id", data=np.array(ids, dtype="S"))
 
     def summary(self, measured: dict[str, float], **attrs) -> None:
@@ -107,7 +118,8 @@ class RunWriter:
 
     def close(self) -> None:
         if self.snapshot_times:
-            write_xdmf(self.path, self.snapshot_times, self.snapshot_sizes)
+            write_xdmf(self.path, self.snapshot_times, self.snapshot_sizes,
+                       getattr(self, "dim", 2))
         if self.f:
             self.f.close()
             self.f = None

@@ -9,6 +9,7 @@ from granflow.plugin_api.kinds import (
     PluginParams,
     WallDriver,
 )
+from granflow.plugin_api.submodels import HistoryColumn, SubModel, plane_vector
 
 __all__ = [
     "hookimpl",
@@ -19,4 +20,7 @@ __all__ = [
     "HistoryField",
     "PluginParams",
     "WallDriver",
+    "SubModel",
+    "HistoryColumn",
+    "plane_vector",
 ]

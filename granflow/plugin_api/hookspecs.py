@@ -35,3 +35,7 @@ class GranflowSpec:
     @hookspec
     def granflow_diagnostics(self) -> list[type]:
         """Observers that record quantities during a run (:class:`granflow.plugin_api.Diagnostic`)."""
+
+    @hookspec
+    def granflow_submodels(self) -> list[type]:
+        """Contact sub-models, one slot each (:class:`granflow.plugin_api.SubModel`)."""

@@ -13,7 +13,8 @@ Sign conventions (2D, SI units): the unit normal n points from particle j (or th
 particle i; the overlap is ``delta = R_i + R_j - |r_i - r_j|`` (m) and ``ddelta = d(delta)/dt``
 (m/s, > 0 while approaching); the tangent is t = (-n_y, n_x) and ``vt`` is the tangential
 contact velocity of i relative to j (m/s, Eq. 4.49 of the thesis). A positive normal force
-pushes the particles apart; the tangential force acts on i along +t.
+pushes the particles apart; the tangential force acts on i along +t. Full statement of the
+conventions: docs/physics.md.
 """
 from __future__ import annotations
 

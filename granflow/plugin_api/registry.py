@@ -12,6 +12,7 @@ import importlib.metadata
 import inspect
 import os
 import typing
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from types import ModuleType
 
@@ -27,12 +28,14 @@ from granflow.plugin_api.kinds import (
     HistoryField,
     WallDriver,
 )
+from granflow.plugin_api.submodels import HistoryColumn, SubModel
 
 KINDS = {
     "contact_model": (ContactModel, "granflow_contact_models"),
     "damping": (DampingScheme, "granflow_damping_schemes"),
     "wall_driver": (WallDriver, "granflow_wall_drivers"),
     "diagnostic": (Diagnostic, "granflow_diagnostics"),
+    "submodel": (SubModel, "granflow_submodels"),
 }
 
 
@@ -58,7 +61,9 @@ class Registry:
         try:
             return self.plugins[kind][name]
         except KeyError:
-            broken = [p.reason for p in self.problems if f"'{name}'" in p.reason]
+            plain = name.rsplit(".", 1)[-1]  # sub-models: "normal.hertz" -> 'hertz'
+            broken = [p.reason for p in self.problems
+                      if f"'{name}'" in p.reason or f"'{plain}'" in p.reason]
             known = ", ".join(sorted(self.plugins[kind])) or "none"
             msg = f"unknown {kind} plugin '{name}'; installed: {known}"
             if broken:
@@ -102,11 +107,12 @@ class Registry:
         if reasons:
             self.problems.append(Problem(origin, f"{label} breaks the contract: " + "; ".join(reasons)))
             return
-        if cls.name in self.plugins[kind] and self.plugins[kind][cls.name] is not cls:
-            other = self.origin.get(self.plugins[kind][cls.name], "?")
+        key = cls.key() if kind == "submodel" else cls.name
+        if key in self.plugins[kind] and self.plugins[kind][key] is not cls:
+            other = self.origin.get(self.plugins[kind][key], "?")
             self.problems.append(Problem(origin, f"{label} clashes with the one from {other}"))
             return
-        self.plugins[kind][cls.name] = cls
+        self.plugins[kind][key] = cls
         self.origin[cls] = origin
 
 
@@ -169,10 +175,37 @@ def contract_violations(kind: str, cls: type) -> list[str]:
             need_njit("damp")
         else:
             out.append("'scope' must be 'contact' or 'particle'")
+    elif kind == "submodel":
+        out += _submodel_violations(cls)
+        need_njit("kernel")
     elif kind == "wall_driver":
         need_njit("velocity")
         if inspect.isclass(params) and "walls" not in params.model_fields:
             out.append("'Params' needs a 'walls' field (the wall ids it drives)")
+    return out
+
+
+def _submodel_violations(cls: type) -> list[str]:
+    from granflow.abi import ABI_VERSION, SLOTS
+
+    out: list[str] = []
+    version = getattr(cls, "abi_version", None)
+    if not isinstance(version, int):
+        out.append("'abi_version' must be declared (the granflow.abi.ABI_VERSION the plugin "
+                   "was written against)")
+    elif version != ABI_VERSION:
+        out.append(f"written for granflow ABI version {version}; this granflow speaks ABI "
+                   f"version {ABI_VERSION} (update the plugin)")
+    slots = getattr(cls, "slot", None)
+    slots = (slots,) if isinstance(slots, str) else tuple(slots or ())
+    if not slots or any(s not in SLOTS for s in slots):
+        out.append(f"'slot' must be one of {', '.join(SLOTS)} (or a tuple of them for a "
+                   f"composite); got {getattr(cls, 'slot', None)!r}")
+    mp = getattr(cls, "MaterialParams", None)
+    if mp is not None and not (inspect.isclass(mp) and issubclass(mp, BaseModel)):
+        out.append("'MaterialParams' must be a pydantic model or None")
+    if not all(isinstance(h, HistoryColumn) for h in getattr(cls, "history", ())):
+        out.append("'history' must be a tuple of HistoryColumn")
     return out
 
 
@@ -201,6 +234,18 @@ def discover() -> Registry:
 
 
 _DEFAULT: Registry | None = None
+_LISTENERS: list[Callable[[], None]] = []
+
+
+def on_registry_change(fn: Callable[[], None]) -> Callable[[], None]:
+    """Call ``fn()`` whenever :func:`set_registry` replaces the process-wide registry.
+
+    For caches built from the registry (e.g. the config schema's models), so that they can be
+    dropped without this module knowing their owners. Returns ``fn`` (usable as a decorator);
+    registering the same function twice has no extra effect."""
+    if fn not in _LISTENERS:
+        _LISTENERS.append(fn)
+    return fn
 
 
 def get_registry() -> Registry:
@@ -215,6 +260,5 @@ def set_registry(reg: Registry | None) -> None:
     """Replace the process-wide registry (tests, embedding); None re-discovers next time."""
     global _DEFAULT
     _DEFAULT = reg
-    from granflow.config import schema
-
-    schema.clear_cache()
+    for fn in list(_LISTENERS):
+        fn()

@@ -302,10 +302,10 @@ def _warm(cfg, echo) -> None:
             if waited > 1.0:
                 echo(f"  waited {waited:.1f} s for another worker to compile the kernel")
             if not marker.exists():
-                from granflow.engine.simulation import Simulation
+                from granflow.experiment import build_simulation
 
                 t0 = time.perf_counter()
-                sim = Simulation(cfg)
+                sim = build_simulation(cfg)
                 sim.compile()
                 echo(f"  kernel {sim.selection.describe()} {'loaded' if sim.compile_cached else 'compiled'}"
                      f" for the sweep's workers in {time.perf_counter() - t0:.2f} s")

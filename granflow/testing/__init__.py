@@ -21,16 +21,8 @@ Three ways to run it on a plugin (details in docs/writing-a-contact-model.md):
 Check ids (``C1_contract``, ``C6_equal_and_opposite``, ...) are stable within a suite version;
 a failure raises :class:`LawBroken`, whose message names the law and the inputs.
 """
-from granflow.testing.core import (
-    CHECKS,
-    Check,
-    CheckResult,
-    LawBroken,
-    Skipped,
-    checks_for,
-    run_check,
-    run_checks,
-)
+from granflow.testing.core import CHECKS, Check, LawBroken, Skipped
+from granflow.testing.runner import CheckResult, checks_for, run_check, run_checks
 from granflow.testing.targets import Target, resolve
 
 SUITE_VERSION = "1.0"

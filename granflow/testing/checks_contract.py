@@ -50,6 +50,41 @@ def _contract(target):
     return notes
 
 
+def _compiles_submodel(target):
+    """The kernel compiles and runs with the ABI's types: kernel(g, c, h, out), all float64
+    C-contiguous 1-D arrays (granflow.abi), returning nothing."""
+    from granflow import abi
+    from granflow.testing.checks_submodel import _materials, _params
+
+    cls = target.cls
+    params = cls.Params.model_validate(_params(target))
+    mp = cls.MaterialParams
+    mats = [None, None] if mp is None else [
+        mp.model_validate({k: v for k, v in m.items() if k in mp.model_fields})
+        for m in _materials(target, target.registry)]
+    c = np.ascontiguousarray(np.asarray(cls.pack(params, mats[0], mats[1], False), float))
+    h = np.array([col.initial for col in cls.history], dtype=np.float64)
+    g = np.zeros(abi.N_G)
+    g[abi.G_DELTA], g[abi.G_R_EFF], g[abi.G_M_EFF], g[abi.G_DT] = 1e-5, 5e-3, 1e-3, 1e-6
+    g[abi.G_A], g[abi.G_MU], g[abi.G_DIM] = 2e-4, 0.4, 3.0
+    out = np.zeros(abi.N_O)
+    try:
+        ret = cls.kernel(g, c, h, out)
+    except Exception as exc:  # noqa: BLE001 - numba typing errors and anything else
+        text = str(exc).strip().splitlines()
+        short = "\n      ".join(line for line in text[:12] if line.strip())
+        raise LawBroken("njit functions compile in nopython mode with the engine's types",
+                        f"'kernel' does not compile or run: {type(exc).__name__}:\n      {short}",
+                        {"signature": "kernel(g: float64[::1], c: float64[::1], h: float64[::1], "
+                         "out: float64[::1]) -> None"}) from None
+    if ret is not None:
+        raise LawBroken("njit functions return what the engine expects",
+                        f"'kernel' must write into out and return nothing, returned {ret!r}")
+    if not np.all(np.isfinite(out)):
+        raise LawBroken("finite outputs", f"out = {out.tolist()} at a typical contact")
+    return []
+
+
 def _history_layout(cls):
     names = [h.name for h in cls.history]
     if len(set(names)) != len(names):
@@ -162,7 +197,12 @@ def _config_round_trip(target, ex):
     from granflow.config.loader import dump_yaml, parse_yaml
     from granflow.testing.scenarios import Collision, contact_scenario
 
-    raw = _scenario_for(target, ex, Collision, contact_scenario)
+    if target.kind == "submodel":
+        from granflow.testing.checks_submodel import _raw
+
+        raw = _raw(target, 3)
+    else:
+        raw = _scenario_for(target, ex, Collision, contact_scenario)
     model = config_model(target.registry)
     try:
         cfg = model.model_validate(raw)
@@ -204,6 +244,8 @@ def _feedback_row() -> np.ndarray:
 
 def _compiles(target):
     cls = target.cls
+    if target.kind == "submodel":
+        return _compiles_submodel(target)
     fns = [name for (kind, name) in SIGNATURES if kind == target.kind]
     if target.kind == "damping":
         fns = ["dashpot" if cls.scope == "contact" else "damp"]

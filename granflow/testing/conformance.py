@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import pytest
 
-from granflow.testing.core import checks_for, run_check
+from granflow.testing.runner import checks_for, run_check
 from granflow.testing.targets import Target, resolve
 
 

@@ -104,6 +104,8 @@ class Target:
 
     @property
     def label(self) -> str:
+        if self.kind == "submodel":
+            return f"submodel.{self.cls.key()}"
         return f"{self.kind}.{self.name}"
 
     @property
@@ -183,13 +185,14 @@ def _registry_with(kind: str, plugin: type):
     from granflow.plugin_api.registry import Registry, get_registry
 
     base = get_registry()
-    if base.plugins[kind].get(getattr(plugin, "name", None)) is plugin:
+    key = plugin.key() if kind == "submodel" else getattr(plugin, "name", None)
+    if base.plugins[kind].get(key) is plugin:
         return base
     reg = Registry()
     for k, table in base.plugins.items():
         reg.plugins[k] = dict(table)
     reg.origin = dict(base.origin)
-    reg.plugins[kind][plugin.name] = plugin
+    reg.plugins[kind][key] = plugin
     reg.origin[plugin] = "(given as a class)"
     return reg
 
@@ -237,6 +240,12 @@ def resolve(names: list[str] | None) -> Resolution:
         found = False
         kind_part, _, plain = name.rpartition(".") if "." in name else ("", "", name)
         for kind, table in reg.plugins.items():
+            if kind == "submodel":  # keys are slot.name: "normal.hertz", "submodel.normal.hertz"
+                key = name.removeprefix("submodel.")
+                if key in table:
+                    add(kind, table[key])
+                    found = True
+                continue
             if kind_part and kind_part != kind:
                 continue
             if plain in table:

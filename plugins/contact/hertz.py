@@ -17,7 +17,7 @@ Units: G in Pa, nu dimensionless, forces in N. The strain energy of the normal s
 incremental Mindlin spring is not a potential; PFC's can even give back more work than it took
 in a load-unload cycle, so by default the stored shear force is scaled by k_s,new/k_s,old when
 k_s drops, ``shear_force_scaling``, and the loss booked as slip). Sources: thesis sections
-4.5.2 and 4.5.5, PHYSICS.md, PFC2D 3.1 manual (Hertz-Mindlin model). No tension: f_n = 0 at
+4.5.2 and 4.5.5, docs/physics.md, PFC2D 3.1 manual (Hertz-Mindlin model). No tension: f_n = 0 at
 delta <= 0.
 """
 from __future__ import annotations

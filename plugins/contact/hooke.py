@@ -7,7 +7,7 @@ Contact stiffnesses are the particle springs in series, k = k_1 k_2 / (k_1 + k_2
 linear model; ball-wall: ball and wall springs in series). The friction coefficient combines
 by ``friction_rule`` (PFC: the minimum). PFC conventions (defaults): the Coulomb limit uses the
 spring normal force only, and the shear dashpot is inactive while the contact slides.
-Units: N/m for stiffnesses, N for forces. Source: thesis sections 4.2-4.3, PHYSICS.md.
+Units: N/m for stiffnesses, N for forces. Source: thesis sections 4.2-4.3, docs/physics.md.
 """
 from __future__ import annotations
 

@@ -22,7 +22,7 @@ the current branch (with tension: 1/2 ku (delta - delta_0)^2 - 1/2 ku delta_0^2)
 loss is booked step by step (granflow.laws.hysteresis) and handed to the engine through the
 tangential law's slip return, so it appears under ``slip`` in the energy balance (the plugin
 contract has no channel for normal-law dissipation). Units: N/m, N. Sources: thesis
-Appendices 2-3, PHYSICS.md, Walton & Braun (1986) J. Rheol. 30:949.
+Appendices 2-3, docs/physics.md, Walton & Braun (1986) J. Rheol. 30:949.
 """
 from __future__ import annotations
 

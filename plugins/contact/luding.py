@@ -12,7 +12,7 @@ Normal force (delta > 0; history delta_max), f_hys the hysteretic part:
 Unloading past delta_min follows the adhesive branch -kc*delta; delta_max is then lowered to
 (k2 + kc)/(k2 - k1) * delta, so reloading from any point of that branch runs up a k2 line
 through it (Luding 2008). The contact breaks at delta = 0 (interaction range 0: the pull ends
-when the overlap does, as PHYSICS.md requires; with f0 > 0 the force jumps from -f0 to 0
+when the overlap does, as docs/physics.md requires; with f0 > 0 the force jumps from -f0 to 0
 there). Pull-off force after a preload to delta_max: f_pull = kc * delta_min + f0.
 
 Optional overlap-dependent k2 (Luding 2008, Granular Matter 10:235, Eq. 4): with ``phi_f`` set,
@@ -31,7 +31,7 @@ Energy: the strain energy is the work the contact gives back when unloaded along
 separation (k2 line, adhesive branch, f0); the plastic and adhesive losses are booked per step
 (granflow.laws.hysteresis) and reported under ``slip`` (the plugin contract has no separate
 channel for normal-law dissipation). Units: N/m, N, m. Sources: thesis Appendix 1, Luding
-(2008) Granular Matter 10:235-246, PHYSICS.md.
+(2008) Granular Matter 10:235-246, docs/physics.md.
 """
 from __future__ import annotations
 

@@ -1,7 +1,10 @@
-"""Energy bookkeeping as PFC's ``trace energy``: kinetic, strain, friction slip, dashpot and
+"""Energy bookkeeping as PFC's ``trace energy``: kinetic, strain, friction slip, normal-law
+losses (hysteresis and plasticity of the slot engine's normal slots; 0 on the whole-law
+engine, which books them as slip), dashpot and
 local-damping dissipation, gravity, wall and constraint work (J), and the balance
 
-    kinetic + strain + slip + dashpot + local_damping - gravity_work - wall_work - constraint_work
+    kinetic + strain + slip + normal_loss + dashpot + local_damping
+        - gravity_work - wall_work - constraint_work
 
 which stays at its initial value up to the integrator's error. Turning this diagnostic on
 compiles the per-step energy pass into the kernel.
@@ -15,7 +18,7 @@ from granflow_plugins.diagnostics._interval import IntervalParams
 
 from granflow.plugin_api import Diagnostic
 
-TERMS = ("kinetic", "strain", "slip", "dashpot", "local_damping", "gravity_work", "wall_work",
+TERMS = ("kinetic", "strain", "slip", "normal_loss", "dashpot", "local_damping", "gravity_work", "wall_work",
          "constraint_work", "balance")
 
 
@@ -40,7 +43,7 @@ class EnergyBalance(Diagnostic):
     def sample(self, sim):
         e = sim.energies()
         self.t.append(sim.time - sim.dt)  # the energies belong to the last force evaluation
-        self.rows.append([e[k] for k in TERMS])
+        self.rows.append([e.get(k, 0.0) for k in TERMS])
 
     def _table(self):
         return np.array(self.rows) if self.rows else np.zeros((0, len(TERMS)))

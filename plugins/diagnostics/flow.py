@@ -1,5 +1,5 @@
-"""Number and mass flow through an outlet line (thesis: particles counted below the outlet
-every 1e-3 s).
+"""Number and mass flow through an outlet line (2D) or plane (3D: the height is z; thesis:
+particles counted below the outlet every 1e-3 s).
 
 At every sample (default every 1e-3 s of simulated time) each particle that started above the
 line ``y = line_y`` and is not yet counted is counted when its centre is below the line (and,
@@ -44,8 +44,9 @@ class FlowParams(IntervalParams):
     name: str = Field("flow", min_length=1, description="name of the time series in the output "
                       "and prefix of the measured values (several flow diagnostics need "
                       "different names)", json_schema_extra={"unit": "-"})
-    line_y: float = Field(description="height of the outlet line: a particle is counted the "
-                          "first time its centre is below it", json_schema_extra={"unit": "m"})
+    line_y: float = Field(description="height of the outlet line (2D: y; 3D: the plane z = "
+                          "line_y): a particle is counted the first time its centre is below "
+                          "it", json_schema_extra={"unit": "m"})
     x_range: tuple[float, float] | None = Field(
         None, description="[x_min, x_max]: only count particles whose centre is within it when "
         "found below the line (default: any x)", json_schema_extra={"unit": "m"})
@@ -88,7 +89,7 @@ class Flow(Diagnostic):
 
     def start(self, sim):
         st = sim.state
-        y = sim.in_config_order(st.pos[:, 1])
+        y = sim.in_config_order(st.pos[:, -1])  # the vertical axis: y in 2D, z in 3D
         fix = sim.in_config_order(st.fix)
         immobile = (fix & (FIX_VX | FIX_VY)) == (FIX_VX | FIX_VY)
         self.countable = (y > self.params.line_y) & ~immobile
@@ -98,7 +99,7 @@ class Flow(Diagnostic):
     def sample(self, sim):
         st = sim.state
         pos = sim.in_config_order(st.pos)
-        new = self.countable & ~self.counted & (pos[:, 1] < self.params.line_y)
+        new = self.countable & ~self.counted & (pos[:, -1] < self.params.line_y)
         if self.params.x_range is not None:
             lo, hi = self.params.x_range
             new &= (pos[:, 0] >= lo) & (pos[:, 0] <= hi)

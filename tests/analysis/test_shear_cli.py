@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from granflow.analysis import shear
-from granflow.analysis.shear_report import FIGURES
 from granflow.cli import main
+from granflow.studies import shear
+from granflow.studies.shear_report import FIGURES
 
 LOCUS_FIELDS = ("source", "v_peak_mm_s", "yield_locus", "sigma_M", "sigma_R", "sigma_c",
                 "sigma_1", "sigma_2", "tau_c", "ff_c", "phi_e", "phi_i")

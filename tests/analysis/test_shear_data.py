@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from granflow.analysis import shear
+from granflow.studies import shear
 
 HEADER = "sigma_pre_kPa,tau_pre_kPa,sigma_kPa,tau_kPa"
 GOOD_ROWS = [

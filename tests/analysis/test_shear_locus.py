@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from granflow.analysis import shear
+from granflow.studies import shear
 
 
 def straight_locus_data(tau_c, slope, sigma, sigma_pre, tau_pre, source="S1"):

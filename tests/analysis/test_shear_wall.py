@@ -8,8 +8,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from granflow.analysis import shear
-from granflow.analysis.shear_stats import _t_quantile_expansion, t_quantile
+from granflow.studies import shear
+from granflow.studies.shear_stats import _t_quantile_expansion, t_quantile
 
 
 def roberts(v_mm_s, beta, gamma_m_s, tau0):

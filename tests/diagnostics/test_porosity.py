@@ -126,7 +126,7 @@ def test_excluded_regions_leave_the_areas():
 
 
 def test_hopper_vessel_minus_insert_is_the_fill_area():
-    from granflow.geometry import HopperGeometry
+    from granflow.studies.hopper import HopperGeometry
 
     geo = HopperGeometry()
     sim = lattice_sim(SQUARE.tolist())

@@ -14,12 +14,12 @@ from pydantic import ValidationError
 from granflow.geometry import (
     GenerateSpec,
     GenerationError,
-    HopperGeometry,
     ListRadius,
     NormalRadius,
     generate,
     polygon,
 )
+from granflow.studies.hopper import HopperGeometry
 
 UNIFORM = {"kind": "uniform", "lo": 0.004, "hi": 0.006}
 SQUARE = [(0.0, 0.0), (0.2, 0.0), (0.2, 0.2), (0.0, 0.2)]

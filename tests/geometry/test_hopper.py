@@ -10,7 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
 
-from granflow.geometry import HopperGeometry, polygon
+from granflow.geometry import polygon
+from granflow.studies.hopper import HopperGeometry
 
 D, C, B, A = (-0.525, 1.25), (-0.525, 0.85), (-0.15, 0.10), (-0.15, 0.0)
 E, F, G, H = (0.15, 0.0), (0.15, 0.10), (0.525, 0.85), (0.525, 1.25)

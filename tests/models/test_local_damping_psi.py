@@ -5,8 +5,8 @@ import math
 
 import pytest
 
-from granflow.analysis import thesis_ch4 as ch4
 from granflow.analysis.analytic import hooke_dashpot_collision, local_damping_collision
+from granflow.studies import thesis_ch4 as ch4
 
 
 def _local(alpha, dt):
@@ -91,5 +91,5 @@ def test_sticking_branch_reverses_tangential_velocity():
 def test_frictionless_grazing_on_mean_normal_is_exact_but_separation_normal_gives_e_gt_1():
     (r,) = ch4.psi_study([SLIDING["A14"]], (0.99,))
     assert r["e_n"] == pytest.approx(1.0, abs=1e-3) and r["psi2"] == pytest.approx(r["psi1"], rel=1e-6)
-    assert r["e_n_sep"] > 1.05  # the thesis' bookkeeping (PHYSICS.md)
+    assert r["e_n_sep"] > 1.05  # the thesis' bookkeeping (docs/physics.md)
     assert not math.isnan(r["turn"])

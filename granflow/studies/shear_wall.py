@@ -21,8 +21,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from granflow.analysis.shear_data import ShearDataError, WallLoadData
-from granflow.analysis.shear_stats import fit_line, minimize_scalar, t_quantile
+from granflow.studies.shear_data import ShearDataError, WallLoadData
+from granflow.studies.shear_stats import fit_line, minimize_scalar, t_quantile
 
 # v_peak bands [mm/s] for wall yield loci (thesis Figs. 34 and 35 split at 10 mm/s)
 VELOCITY_BANDS: tuple[tuple[float, float], ...] = (

@@ -5,14 +5,14 @@ Units: stresses in kPa, angles in radians, v_peak in mm/s, gamma_w in m/s.
 
 Typical use::
 
-    from granflow.analysis import shear
+    from granflow.studies import shear
     results = shear.analyse(shear.load_example("thesis"))   # or shear.load_dataset(path)
     print(results.to_dict()["yield_loci"][0]["sigma_c"])
 
-The pieces live in small modules: :mod:`~granflow.analysis.shear_data` (cell data, Eqs.
-3.15-3.17, CSV/YAML loading and validation), :mod:`~granflow.analysis.shear_locus` (yield-locus
-fits, Mohr circles, flowability classes), :mod:`~granflow.analysis.shear_wall` (wall shear,
-Roberts' criterion) and :mod:`~granflow.analysis.shear_report` (figures, tables, summary).
+The pieces live in small modules: :mod:`~granflow.studies.shear_data` (cell data, Eqs.
+3.15-3.17, CSV/YAML loading and validation), :mod:`~granflow.studies.shear_locus` (yield-locus
+fits, Mohr circles, flowability classes), :mod:`~granflow.studies.shear_wall` (wall shear,
+Roberts' criterion) and :mod:`~granflow.studies.shear_report` (figures, tables, summary).
 """
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from granflow.analysis.shear_data import (
+from granflow.studies.shear_data import (
     THESIS_CELL,
     CellData,
     ShearDataError,
@@ -39,7 +39,7 @@ from granflow.analysis.shear_data import (
     v_peak_mm_s,
     yield_locus_from_columns,
 )
-from granflow.analysis.shear_locus import (
+from granflow.studies.shear_locus import (
     FLOW_CLASSES,
     METHODS,
     QUANTITIES,
@@ -53,8 +53,8 @@ from granflow.analysis.shear_locus import (
     flow_class,
     unconfined_yield_strength,
 )
-from granflow.analysis.shear_stats import fit_line
-from granflow.analysis.shear_wall import (
+from granflow.studies.shear_stats import fit_line
+from granflow.studies.shear_wall import (
     RobertsFit,
     WallResult,
     WallYieldLocus,

@@ -36,8 +36,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from granflow.analysis.shear_data import ShearDataError, YieldLocusData
-from granflow.analysis.shear_stats import bisect, fit_line, minimize_scalar
+from granflow.studies.shear_data import ShearDataError, YieldLocusData
+from granflow.studies.shear_stats import bisect, fit_line, minimize_scalar
 
 METHODS = ("linear", "linear-preshear", "warren-spring")
 

@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from granflow.analysis.shear import QUANTITIES, ShearResults
-from granflow.analysis.shear_locus import FLOW_CLASSES, LocusResult
-from granflow.analysis.shear_wall import roberts_ratio
+from granflow.studies.shear import QUANTITIES, ShearResults
+from granflow.studies.shear_locus import FLOW_CLASSES, LocusResult
+from granflow.studies.shear_wall import roberts_ratio
 
 FIGURES = {
     "fig26": "fig26_yield_loci_mohr.png",

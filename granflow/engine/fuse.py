@@ -1,0 +1,138 @@
+"""Fuse a slot selection into a cycle module, cached on disk (see engine/cycle.py).
+
+The fused module is ``engine/cycle.py`` with its *selection block* replaced: imports of the
+chosen sub-model kernels under the names the cycle calls, and the compile-time flags. Its file
+name hashes the rendered source, the engine's and every plugin package's sources, and the
+numba and Python versions, so an edited plugin never runs stale machine code; the module is
+registered in ``sys.modules`` before first use (numba's cache needs it). Nothing else is
+generated. ``GRANFLOW_CACHE_DIR`` moves the cache (default ``~/.cache/granflow``).
+"""
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import os
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numba
+
+from granflow.abi import SLOTS
+from granflow.engine.codegen import _package_sources, cache_dir, sanitise_engine_cache
+
+BEGIN = "# >>> selection"
+END = "# <<< selection"
+_NONE = "granflow.engine.slot_none"
+
+
+@dataclass(frozen=True)
+class SlotSelection:
+    """What one fused cycle is specialised for."""
+
+    dim: int
+    submodels: dict = field(default_factory=dict)  # slot -> SubModel class (composites repeat)
+    particle_dampings: tuple = ()                   # legacy particle-scope DampingScheme classes
+    energy: bool = False
+    need_a: bool = False
+    normal_sets_fncrit: bool = False
+    fncrit_total: bool = True
+    lever_contact_point: bool = False
+    sink: bool = False
+    wall_events: bool = False
+    coef_offsets: tuple = ()                        # (start, stop) per slot, SLOTS order
+    hist_offsets: tuple = ()
+    parallel: bool = True
+
+    def describe(self) -> str:
+        parts = [f"{s}.{self.submodels[s].name}" for s in SLOTS if s in self.submodels]
+        parts += [f"particle_damping.{d.name}" for d in self.particle_dampings]
+        flags = [n for n, on in (("energy", self.energy), ("sink", self.sink),
+                                 ("wall events", self.wall_events),
+                                 ("contact-point lever", self.lever_contact_point)) if on]
+        return f"{self.dim}D " + " + ".join(parts) + (f" [{', '.join(flags)}]" if flags else "")
+
+
+def _module_of(fn) -> str:
+    return fn.py_func.__module__ if hasattr(fn, "py_func") else fn.__module__
+
+
+def selection_block(sel: SlotSelection) -> str:
+    lines = [BEGIN + ": written by granflow.engine.fuse for " + sel.describe()]
+    called: set[type] = set()
+    for slot in SLOTS:
+        cls = sel.submodels.get(slot)
+        if cls is None or cls in called and slot != cls.slots()[0]:
+            # an empty slot, or a composite's later slot (its kernel ran at the first one)
+            lines.append(f"from {_NONE} import kernel as {slot}_kernel")
+            continue
+        called.add(cls)
+        lines.append(f"from {_module_of(cls.kernel)} import {cls.kernel.__name__} as {slot}_kernel")
+    if len(sel.particle_dampings) > 2:
+        raise ValueError("at most two particle-damping schemes can be combined")
+    for k in range(2):
+        if k < len(sel.particle_dampings):
+            fn = sel.particle_dampings[k].damp
+            lines.append(f"from {_module_of(fn)} import {fn.__name__} as pdamp_{k}")
+        else:
+            lines.append(f"from {_NONE} import particle_damping as pdamp_{k}")
+    nr = 1 if sel.dim == 2 else 3
+    flags = {
+        "DIM": sel.dim, "NR": nr, "ENERGY": sel.energy,
+        "ROLLING": "rolling" in sel.submodels, "TWISTING": "twisting" in sel.submodels,
+        "NEED_A": sel.need_a, "NORMAL_SETS_FNCRIT": sel.normal_sets_fncrit,
+        "FNCRIT_TOTAL": sel.fncrit_total, "LEVER_CONTACT_POINT": sel.lever_contact_point,
+        "SINK": sel.sink, "WALL_EVENTS": sel.wall_events,
+        "N_PDAMP": len(sel.particle_dampings), "PARALLEL": sel.parallel,
+    }
+    lines += [f"{k} = {v!r}" for k, v in flags.items()]
+    for prefix, offs in (("C", sel.coef_offsets), ("H", sel.hist_offsets)):
+        names = ", ".join(f"{prefix}_{s[0].upper() if s != 'twisting' else 'W'}{e}"
+                          for s in SLOTS for e in (0, 1))
+        values = ", ".join(str(v) for pair in offs for v in pair)
+        lines.append(f"{names} = {values}")
+    lines.append(END)
+    return "\n".join(lines)
+
+
+def render(sel: SlotSelection) -> str:
+    src = (Path(__file__).parent / "cycle.py").read_text()
+    head, rest = src.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    return head + selection_block(sel) + tail
+
+
+def _key(sel: SlotSelection, source: str) -> str:
+    h = hashlib.sha256()
+    h.update(source.encode())
+    h.update(f"numba {numba.__version__} python {sys.version}".encode())
+    gf = Path(__file__).resolve().parent.parent
+    files = [p for d in ("engine", "laws") for p in sorted((gf / d).rglob("*.py"))]
+    files.append(gf / "abi.py")
+    modules = {c.__module__ for c in sel.submodels.values()}
+    modules.update(c.__module__ for c in sel.particle_dampings)
+    for m in sorted(modules):
+        files += _package_sources(m)
+    for p in sorted(set(files)):
+        h.update(p.name.encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()[:20]
+
+
+def cycle_module(sel: SlotSelection):
+    """Import (rendering if needed) the fused cycle module of a selection."""
+    sanitise_engine_cache()
+    source = render(sel)
+    name = f"granflow_cycle_{_key(sel, source)}"
+    if name in sys.modules:
+        return sys.modules[name]
+    path = cache_dir() / f"{name}.py"
+    if not path.exists() or path.read_text() != source:
+        tmp = path.with_suffix(f".tmp{os.getpid()}")
+        tmp.write_text(source)
+        os.replace(tmp, path)
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module

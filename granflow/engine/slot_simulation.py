@@ -1,0 +1,474 @@
+"""Python side of a slot-engine run (2D or 3D): build the state from a config with a
+``contact:`` section, fuse the cycle, drive it in chunks between diagnostic samples.
+
+Nothing here runs per particle or per contact. The run loop itself (chunking, sampling,
+Ctrl-C, checkpoints) is the one of ``granflow.engine.simulation``.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+import numba
+import numpy as np
+
+from granflow.abi import SLOTS
+from granflow.engine import constants as K
+from granflow.engine import fuse
+from granflow.engine.simulation import RunInterrupted, Simulation
+from granflow.engine.slot_state import SlotState
+from granflow.laws.mixing import combine_friction
+from granflow.plugin_api.registry import Registry, get_registry
+
+__all__ = ["SlotSimulation", "RunInterrupted"]
+
+_FIX_BITS = {"vx": K.FIX_VX, "vy": K.FIX_VY, "vz": K.FIX_VZ, "spin": K.FIX_SPIN}
+_WALL_KIND = {"segment": K.WALL_SEGMENT, "plane": K.WALL_PLANE, "triangle": K.WALL_TRIANGLE,
+              "cylinder": K.WALL_CYLINDER, "annulus": K.WALL_ANNULUS}
+
+
+def _unit(v) -> np.ndarray:
+    a = np.asarray(v, float)
+    return a / np.linalg.norm(a)
+
+
+def wall_rows(w, dim: int) -> list[tuple[int, np.ndarray]]:
+    """(wall kind, geometry row) for each primitive of a config wall."""
+    rows = []
+    if w.points is not None:
+        for a, b in zip(w.points[:-1], w.points[1:], strict=True):
+            g = np.zeros(K.N_GEO)
+            g[0:2], g[3:5] = a, b
+            rows.append((K.WALL_SEGMENT, g))
+        return rows
+    g = np.zeros(K.N_GEO)
+    if w.plane is not None:
+        g[0:3], g[3:6] = w.plane.point, _unit(w.plane.normal)
+        rows.append((K.WALL_PLANE, g))
+    elif w.triangle is not None:
+        g[0:9] = np.asarray(w.triangle, float).ravel()
+        rows.append((K.WALL_TRIANGLE, g))
+    elif w.cylinder is not None:
+        c = w.cylinder
+        g[0:3], g[3:6], g[6] = c.point, _unit(c.axis), c.radius
+        g[7] = math.inf if c.length is None else 0.5 * c.length
+        rows.append((K.WALL_CYLINDER, g))
+    elif w.annulus is not None:
+        c = w.annulus
+        g[0:3], g[3:6], g[6], g[7] = c.centre, _unit(c.normal), c.inner_radius, c.outer_radius
+        rows.append((K.WALL_ANNULUS, g))
+    return rows
+
+
+class SlotSimulation:
+    """One experiment on the slot engine, ready to run: ``SlotSimulation(cfg).run()``."""
+
+    SERIAL_BELOW = Simulation.SERIAL_BELOW
+    RESORT_BELOW = Simulation.RESORT_BELOW
+    RESORT_EVERY = Simulation.RESORT_EVERY
+
+    # the run loop and its bookkeeping are the legacy engine's (one implementation)
+    run = Simulation.run
+    start_diagnostics = Simulation.start_diagnostics
+    request_stop = Simulation.request_stop
+    slot = Simulation.slot
+    in_config_order = Simulation.in_config_order
+    _thread_count = Simulation._thread_count
+
+    def __init__(self, cfg, registry: Registry | None = None):
+        self.cfg = cfg
+        self.registry = reg = registry or get_registry()
+        self.dim = dim = cfg.dimension
+        spec = cfg.contact
+        self.submodels: dict[str, type] = {}
+        self.slot_params: dict[str, object] = {}
+        for slot in SLOTS:
+            p = getattr(spec, slot)
+            if p is None:
+                continue
+            cls = reg.get("submodel", f"{slot}.{p.kind}")
+            for s in cls.slots():
+                self.submodels[s] = cls
+            self.slot_params[slot] = p
+        self.particle_dampings = [(reg.get("damping", d.kind), d) for d in cfg.damping]
+        diag_classes = [reg.get("diagnostic", d.kind) for d in cfg.diagnostics]
+        needs = set().union(*[c.requires for c in diag_classes]) if diag_classes else set()
+        self.material_names = list(cfg.materials)
+        walls = list(cfg.walls)
+        self.wall_ids: list[str] = []
+        rows = []
+        for w in walls:
+            for kind, g in wall_rows(w, dim):
+                rows.append((w, kind, g))
+                self.wall_ids.append(w.id)
+        self._build_slot_layout()
+        energy = "energy" in needs
+        wall_events = any(w.remove_at is not None for w in walls) or bool(cfg.events)
+        provides = set().union(*[c.provides for c in self.submodels.values()])
+        requires = set().union(*[c.requires for c in self.submodels.values()])
+        self.selection = fuse.SlotSelection(
+            dim=dim, submodels=dict(self.submodels),
+            particle_dampings=tuple(c for c, _ in self.particle_dampings), energy=energy,
+            need_a=("contact_radius" in requires or "twisting" in self.submodels)
+            and "contact_radius" not in provides,
+            normal_sets_fncrit="fn_crit" in self.submodels["normal"].provides,
+            fncrit_total=spec.fn_crit == "total",
+            lever_contact_point=spec.lever_arm == "contact_point",
+            sink=cfg.domain.sink is not None, wall_events=wall_events,
+            coef_offsets=self.coef_offsets, hist_offsets=self.hist_offsets)
+        self.generation = None  # the PackResult when particles were packed
+        particles = self._particle_arrays()
+        n = len(particles["rad"])
+        self.n_particles = n
+        self.state = st = SlotState(n, len(rows), dim, self.hist_width, energy,
+                                    len(self.material_names), self.coef_width,
+                                    max([len(c.pack(p)) for c, p in self.particle_dampings] + [1]))
+        self._build_particles(particles)
+        self._build_walls(rows, cfg.events)
+        self._build_tables()
+        self.dt = self._time_step()
+        integ = cfg.integration
+        self.n_steps = integ.steps if integ.steps is not None else max(1, round(integ.duration / self.dt))
+        self._init_scalars()
+        self.threads = self._thread_count(cfg.threads)
+        # one thread: the serial cycle (compiles in about half the time of the parallel one)
+        self.selection = dataclasses.replace(self.selection, parallel=self.threads > 1)
+        self.ids = np.arange(n)
+        self.slot_of = np.arange(n)
+        self.resorts = 0
+        self.kernel = None
+        self.compile_seconds: float | None = None
+        self.compile_cached = False
+        self.wall_seconds = 0.0
+        self.out = None
+        self.stop_reason: str | None = None
+        self.started = False
+        self.next_sample: list[int | None] = []
+        self.diagnostics = [c(p, self) for c, p in zip(diag_classes, cfg.diagnostics, strict=True)]
+        del st
+
+    # -- building -----------------------------------------------------------------------------
+    def _build_slot_layout(self) -> None:
+        """Column offsets of each slot's coefficients and history (SLOTS order), and each
+        material's slot parameters."""
+        mats = self.cfg.materials
+        self.slot_materials: dict[str, dict[str, object]] = {}
+        coef, hist = [], []
+        c0 = h0 = 0
+        seen: set[type] = set()
+        self.history_columns = []
+        for slot in SLOTS:
+            cls = self.submodels.get(slot)
+            if cls is None or cls in seen:
+                coef.append((c0, c0))
+                hist.append((h0, h0))
+                continue
+            seen.add(cls)
+            mp = cls.MaterialParams
+            per = {}
+            for name, m in mats.items():
+                extra = m.model_extra or {}
+                per[name] = None if mp is None else mp.model_validate(
+                    {k: v for k, v in extra.items() if k in mp.model_fields})
+            self.slot_materials[slot] = per
+            first = self.material_names[0]
+            width = len(cls.pack(self.slot_params[slot], per[first], per[first], False))
+            coef.append((c0, c0 + width))
+            c0 += width
+            hist.append((h0, h0 + len(cls.history)))
+            h0 += len(cls.history)
+            self.history_columns += list(cls.history)
+        self.coef_offsets = tuple(coef)
+        self.hist_offsets = tuple(hist)
+        self.coef_width = c0
+        self.hist_width = h0
+
+    def _particle_arrays(self) -> dict[str, np.ndarray]:
+        """Positions, velocities, spins, radii, materials and fixity bits from the config's
+        particle list or its packing (3D)."""
+        cfg = self.cfg
+        dim = self.dim
+        index = {n: k for k, n in enumerate(self.material_names)}
+        nr = 1 if dim == 2 else 3
+        if cfg.pack is not None:
+            from granflow.geometry.pack3d import pack
+
+            g = self.generation = pack(cfg.pack)
+            n = len(g.rad)
+            return {"pos": g.pos, "vel": np.tile(np.asarray(cfg.pack.velocity, float), (n, 1)),
+                    "omg": np.zeros((n, nr)), "rad": g.rad,
+                    "mat": np.full(n, index[cfg.pack.material], np.int64),
+                    "fix": np.zeros(n, np.int64)}
+        ps = cfg.particles
+
+        def spin(p):
+            w = p.spin if isinstance(p.spin, tuple) else (0.0, 0.0, float(p.spin))
+            return (w[2],) if dim == 2 else w
+
+        return {"pos": np.array([(p.x, p.y, p.z)[:dim] for p in ps], float).reshape(-1, dim),
+                "vel": np.array([(p.vx, p.vy, p.vz)[:dim] for p in ps], float).reshape(-1, dim),
+                "omg": np.array([spin(p) for p in ps], float).reshape(-1, nr),
+                "rad": np.array([p.radius for p in ps], float),
+                "mat": np.array([index[p.material] for p in ps], np.int64),
+                "fix": np.array([sum(_FIX_BITS[f] for f in set(p.fix)) for p in ps], np.int64)}
+
+    def _build_particles(self, pa: dict[str, np.ndarray]) -> None:
+        cfg, P = self.cfg, self.state.P
+        for name in ("pos", "vel", "omg", "rad", "mat", "fix"):
+            getattr(P, name)[:] = pa[name]
+        rho = [cfg.materials[n].density or 0.0 for n in self.material_names]
+        for k, (r, m_idx) in enumerate(zip(P.rad.tolist(), P.mat.tolist(), strict=True)):
+            if cfg.mass_model.kind == "sphere":
+                m = 4.0 / 3.0 * math.pi * r**3 * rho[m_idx]
+                P.inertia[k] = 0.4 * m * r**2
+            else:
+                m = math.pi * r**2 * cfg.mass_model.thickness * rho[m_idx]
+                P.inertia[k] = 0.5 * m * r**2
+            P.mass[k] = m
+        P.pos_ref[:] = P.pos
+
+    def _build_walls(self, rows, events) -> None:
+        index = {n: k for k, n in enumerate(self.material_names)}
+        removed_at: dict[str, float] = {}
+        for e in events:
+            for wid in self.cfg.resolve_walls(e.remove):
+                removed_at[wid] = min(e.at, removed_at.get(wid, math.inf))
+        W = self.state.W
+        for k, (w, kind, g) in enumerate(rows):
+            W.kind[k] = kind
+            W.geo[k] = g
+            v = tuple(w.velocity) + (0.0,) * (3 - len(w.velocity))
+            W.base[k] = v
+            W.vel[k] = v
+            W.mat[k] = index[w.material]
+            t_rm = w.remove_at if w.remove_at is not None else math.inf
+            W.t_remove[k] = min(t_rm, removed_at.get(w.id, math.inf))
+
+    def _build_tables(self) -> None:
+        st = self.state
+        names = self.material_names
+        mats = self.cfg.materials
+        rule = self.cfg.contact.friction_rule
+        tab = st.tab
+        for a, na in enumerate(names):
+            for b, nb in enumerate(names):
+                for slot, (c0, c1) in zip(SLOTS, self.coef_offsets, strict=True):
+                    if c1 == c0:
+                        continue
+                    cls = self.submodels[slot]
+                    per = self.slot_materials[slot]
+                    p = self.slot_params[slot]
+                    tab.coef[a, b, c0:c1] = cls.pack(p, per[na], per[nb], False)
+                    tab.wcoef[a, b, c0:c1] = cls.pack(p, per[na], per[nb], True)
+                    tab.rng[a, b] = max(tab.rng[a, b], cls.interaction_range(tab.coef[a, b, c0:c1]))
+                    tab.wrng[a, b] = max(tab.wrng[a, b],
+                                         cls.interaction_range(tab.wcoef[a, b, c0:c1]))
+                tab.mu[a, b] = combine_friction(rule, mats[na].friction, mats[nb].friction)
+                tab.wmu[a, b] = tab.mu[a, b]
+        tab.hist_init[:] = [h.initial for h in self.history_columns]
+        for k, (cls, p) in enumerate(self.particle_dampings):
+            c = cls.pack(p)
+            st.pdc[k, : len(c)] = c
+
+    def timestep_hints(self) -> dict[str, float]:
+        """The smallest time-step hint (s) of each sub-model over the material pairs present
+        (lightest and smallest particles of each material), ball-ball and ball-wall."""
+        P = self.state.P
+        hints: dict[str, float] = {}
+        used = sorted(set(P.mat.tolist()))
+        m_min = {m: float(P.mass[P.mat == m].min()) for m in used}
+        r_min = {m: float(P.rad[P.mat == m].min()) for m in used}
+        wall_mats = sorted(set(self.state.W.mat.tolist()))
+        cases = [(a, b, False) for a in used for b in used]
+        cases += [(a, w, True) for a in used for w in wall_mats]
+        for slot, (c0, c1) in zip(SLOTS, self.coef_offsets, strict=True):
+            cls = self.submodels.get(slot)
+            if cls is None:
+                continue
+            for a, b, wall in cases:
+                table = self.state.tab.wcoef if wall else self.state.tab.coef
+                m = m_min[a] if wall else m_min[a] * m_min[b] / (m_min[a] + m_min[b])
+                r = r_min[a] if wall else r_min[a] * r_min[b] / (r_min[a] + r_min[b])
+                h = cls.timestep_hint(table[a, b, c0:c1], m, r)
+                if h is not None and h > 0:
+                    key = f"{slot}.{cls.name}"
+                    hints[key] = min(hints.get(key, math.inf), float(h))
+        return hints
+
+    def critical_timestep(self) -> float:
+        """The smallest sub-model time-step hint (s): ``dt: auto`` is safety times this."""
+        hints = self.timestep_hints()
+        if not hints:
+            raise ValueError("dt: auto needs a sub-model with a time-step hint; give "
+                             "integration.dt in s")
+        return min(hints.values())
+
+    def _time_step(self) -> float:
+        integ = self.cfg.integration
+        if integ.dt == "auto":
+            return integ.safety * self.critical_timestep()
+        return float(integ.dt)
+
+    def _init_scalars(self) -> None:
+        st, cfg = self.state, self.cfg
+        f, iv = st.S.f, st.S.i
+        f[K.F_DT] = self.dt
+        g = tuple(cfg.gravity) + (0.0,) * (3 - len(cfg.gravity))
+        f[K.F_GX:K.F_GZ + 1] = g
+        f[K.F_SINK] = -math.inf if cfg.domain.sink is None else cfg.domain.sink
+        P = st.P
+        r_min = float(P.rad.min()) if len(P.rad) else 1.0
+        self.skin = cfg.integration.skin or 0.2 * r_min
+        f[K.F_SKIN] = self.skin
+        f[K.F_RMAX] = float(P.rad.max()) if len(P.rad) else 0.0
+        f[K.F_RANGE] = float(max(st.tab.rng.max(), st.tab.wrng.max()))
+        for a, name in enumerate(("periodic_x", "periodic_y", "periodic_z")):
+            iv_ = getattr(cfg.domain, name)
+            if iv_ is not None:
+                iv[K.I_PER + a] = 1
+                f[K.F_PLO + a], f[K.F_PHI + a] = iv_
+        iv[K.I_REBUILD] = 1
+
+    # -- particle order -----------------------------------------------------------------------
+    def resort(self) -> None:
+        """Re-order particles by cell so neighbours sit close in memory; contact lists are
+        renumbered (history kept, label swaps applied with each column's on_swap factor)."""
+        st = self.state
+        P = st.P
+        n = len(P.pos)
+        if n == 0:
+            return
+        h = 2.0 * float(P.rad.max()) + self.skin
+        cells = np.floor((P.pos - P.pos.min(axis=0)) / h).astype(np.int64)
+        keys = [P.pos[:, 0]] + [cells[:, a] for a in range(self.dim)]
+        order = np.lexsort(keys)
+        st.S.i[K.I_RESORT_AT] = st.S.i[K.I_NREBUILDS] + self.RESORT_EVERY
+        if np.array_equal(order, np.arange(n)):
+            return
+        new_of_old = np.empty(n, np.int64)
+        new_of_old[order] = np.arange(n)
+        st.P = type(P)(*(a[order].copy() for a in P))
+        self.ids = self.ids[order]
+        self.slot_of = new_of_old[self.slot_of]
+        self._renumber_pairs(new_of_old)
+        st.S.i[K.I_REBUILD] = 1
+        self.resorts += 1
+
+    def _renumber_pairs(self, new_of_old: np.ndarray) -> None:
+        st = self.state
+        n = int(st.S.i[K.I_NPAIRS])
+        p = st.pairs
+        i, j = new_of_old[p.i[:n]], new_of_old[p.j[:n]]
+        swap = i > j
+        lo, hi = np.where(swap, j, i), np.where(swap, i, j)
+        factors = np.array([c.on_swap for c in self.history_columns])
+        if len(factors):
+            p.hist[:n][swap] *= factors
+        p.sh[:n][swap] *= -1.0
+        p.t1[:n][swap] *= -1.0  # n and t1 flip, t2 = n x t1 stays
+        if p.cf.shape[1]:
+            cf = p.cf[:n]
+            sw = cf[swap]
+            sw[:, K.CF_N:K.CF_N + 3] *= -1.0
+            sw[:, K.CF_FD:K.CF_FD + 3] *= -1.0
+            sw[:, [K.CF_LI, K.CF_LJ]] = sw[:, [K.CF_LJ, K.CF_LI]]
+            cf[swap] = sw
+        order = np.lexsort((hi, lo))
+        p.i[:n], p.j[:n] = lo[order], hi[order]
+        for a in (p.sh, p.act, p.hist, p.t0, p.t1, p.cf):
+            a[:n] = a[:n][order]
+        nw = int(st.S.i[K.I_NWPAIRS])
+        q = st.wpairs
+        qi = new_of_old[q.i[:nw]]
+        order = np.lexsort((q.w[:nw], qi))
+        q.i[:nw] = qi[order]
+        for a in (q.w, q.act, q.hist, q.t0, q.t1, q.cf):
+            a[:nw] = a[:nw][order]
+
+    # -- running ------------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return float(self.state.S.f[K.F_T])
+
+    @property
+    def step(self) -> int:
+        return int(self.state.S.i[K.I_STEP])
+
+    def compile(self) -> float:
+        """Fuse and compile (or load from cache) the cycle; returns the seconds it took."""
+        if self.kernel is not None:
+            return 0.0
+        t0 = time.perf_counter()
+        self.kernel = fuse.cycle_module(self.selection)
+        self.kernel.run_chunk(0, *self.state.args())
+        self.compile_seconds = time.perf_counter() - t0
+        self.compile_cached = bool(sum(self.kernel.run_chunk.stats.cache_hits.values()))
+        return self.compile_seconds
+
+    def advance(self, n: int) -> None:
+        """Run n steps, growing buffers as the cycle asks."""
+        self.compile()
+        numba.set_num_threads(self.threads)
+        st = self.state
+        iv = st.S.i
+        target = self.step + n
+        t0 = time.perf_counter()
+        while self.step < target:
+            self.kernel.run_chunk(target - self.step, *st.args())
+            status = int(iv[K.I_STATUS])
+            if status == K.STATUS_DONE:
+                continue
+            needed = int(iv[K.I_NEEDED])
+            if status == K.STATUS_GROW_PAIRS:
+                st.grow_pairs(needed)
+            elif status == K.STATUS_GROW_WPAIRS:
+                st.grow_wall_pairs(needed)
+            elif status == K.STATUS_GROW_CELLS:
+                st.grow_cells(needed)
+            elif status == K.STATUS_RESORT:
+                self.resort()
+            elif status == K.STATUS_BOX_TOO_SMALL:
+                raise ValueError(
+                    "periodic box too small: each periodic length must hold at least 3 cells of "
+                    f"2*r_max + skin = {2 * st.S.f[K.F_RMAX] + self.skin:.4g} m")
+            else:
+                raise RuntimeError(f"cycle stopped with unknown status {status}")
+        self.wall_seconds += time.perf_counter() - t0
+        if iv[K.I_LOST]:
+            raise RuntimeError(f"{iv[K.I_LOST]} active contacts vanished at a neighbour-list "
+                               "rebuild (an engine bug: please report it with the config)")
+
+    def drain_events(self) -> None:
+        """The slot engine records no contact events yet."""
+
+    # -- read-outs ----------------------------------------------------------------------------
+    def energies(self) -> dict[str, float]:
+        """Energy terms (J) at the last force evaluation, time-centred (docs/physics.md)."""
+        S = self.state.S
+        acc, last = S.en_acc, S.en_last
+
+        def centred(k):
+            return float(acc[k] - 0.5 * last[k])
+
+        e = {
+            "kinetic": float(S.en_state[K.ES_KINETIC]),
+            "strain": float(S.en_state[K.ES_STRAIN]),
+            "slip": float(acc[K.E_SLIP]),
+            "normal_loss": float(acc[K.E_NORMAL]),
+            "dashpot": centred(K.E_DASHPOT) + float(acc[K.E_SLOT_DAMP]),
+            "local_damping": centred(K.E_LOCAL),
+            "gravity_work": centred(K.E_GRAVITY),
+            "wall_work": centred(K.E_WALLS),
+            "constraint_work": centred(K.E_CONSTRAINT),
+        }
+        e["balance"] = (e["kinetic"] + e["strain"] + e["slip"] + e["normal_loss"] + e["dashpot"]
+                        + e["local_damping"] - e["gravity_work"] - e["wall_work"]
+                        - e["constraint_work"])
+        return e
+
+    def kinetic_energy(self) -> float:
+        """Kinetic energy from the current half-step velocities (J)."""
+        P = self.state.P
+        return float(0.5 * np.sum(P.mass * np.sum(P.vel**2, axis=1))
+                     + 0.5 * np.sum(P.inertia * np.sum(P.omg**2, axis=1)))

@@ -1,0 +1,106 @@
+"""The slot engine's arrays (struct of arrays) and their growth; bundled for the cycle.
+
+Shapes: D = 2 or 3 (dimension), R = 1 or 3 (rotational components). See engine/bundles.py
+for what each array holds and its units.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from granflow.engine.bundles import Index, Pairs, Particles, Scalars, Tables, WallPairs, Walls
+from granflow.engine.constants import N_CF_PAIR, N_CF_WALL, N_E, N_ES, N_F, N_GEO, N_I
+
+
+def _pairs(cap: int, dim: int, width: int, n_cf: int, npf: int) -> Pairs:
+    return Pairs(i=np.zeros(cap, np.int64), j=np.zeros(cap, np.int64), sh=np.zeros((cap, dim)),
+                 act=np.zeros(cap, np.int64), hist=np.zeros((cap, width)), t0=np.zeros(cap),
+                 t1=np.zeros((cap, 3)), cf=np.zeros((cap, n_cf)), pf=np.zeros((cap, npf)))
+
+
+def _wpairs(cap: int, width: int, n_cf: int) -> WallPairs:
+    return WallPairs(i=np.zeros(cap, np.int64), w=np.zeros(cap, np.int64),
+                     act=np.zeros(cap, np.int64), hist=np.zeros((cap, width)), t0=np.zeros(cap),
+                     t1=np.zeros((cap, 3)), cf=np.zeros((cap, n_cf)), wf=np.zeros((cap, 3)))
+
+
+def _grown(bundle, cap: int):
+    fields = {}
+    for name, a in zip(bundle._fields, bundle, strict=True):
+        new = np.zeros((cap, *a.shape[1:]), a.dtype)
+        new[: len(a)] = a
+        fields[name] = new
+    return type(bundle)(**fields)
+
+
+class SlotState:
+    """Every array the fused cycle works on, grouped into the bundles it takes."""
+
+    def __init__(self, n: int, n_walls: int, dim: int, width: int, energy: bool, n_mat: int,
+                 coef_width: int, n_pdamp_cols: int = 1):
+        self.dim = dim
+        self.nr = nr = 1 if dim == 2 else 3
+        self.width = width
+        self.npf = dim + 2 * nr + 1
+        self.n_cf = (N_CF_PAIR, N_CF_WALL) if energy else (0, 0)
+        self.P = Particles(
+            pos=np.zeros((n, dim)), vel=np.zeros((n, dim)), omg=np.zeros((n, nr)),
+            frc=np.zeros((n, dim)), trq=np.zeros((n, nr)), rad=np.zeros(n), mass=np.zeros(n),
+            inertia=np.zeros(n), mat=np.zeros(n, np.int64), fix=np.zeros(n, np.int64),
+            pos_ref=np.zeros((n, dim)), vel_old=np.zeros((n, dim)), omg_old=np.zeros((n, nr)),
+            fdamp=np.zeros((n, dim + nr)))
+        nw = max(n_walls, 0)
+        self.W = Walls(kind=np.zeros(nw, np.int64), geo=np.zeros((nw, N_GEO)),
+                       vel=np.zeros((nw, 3)), vel_old=np.zeros((nw, 3)), base=np.zeros((nw, 3)),
+                       mat=np.zeros(nw, np.int64), act=np.ones(nw, np.int64),
+                       t_remove=np.full(nw, np.inf), disp=np.zeros(nw), frc=np.zeros((nw, 3)))
+        cap = max(64, (7 if dim == 3 else 3) * n)
+        self.pairs = _pairs(cap, dim, width, self.n_cf[0], self.npf)
+        self.spairs = _pairs(cap, dim, width, self.n_cf[0], self.npf)
+        wcap = max(16, n // 4)
+        self.wpairs = _wpairs(wcap, width, self.n_cf[1])
+        self.swpairs = _wpairs(wcap, width, self.n_cf[1])
+        self.idx = Index(istart=np.zeros(n + 1, np.int64), jstart=np.zeros(n + 1, np.int64),
+                         jlist=np.zeros(cap, np.int64), wstart=np.zeros(n + 1, np.int64),
+                         cell_head=np.zeros(max(64, 2 * n), np.int64),
+                         cell_next=np.zeros(n, np.int64))
+        self.tab = Tables(coef=np.zeros((n_mat, n_mat, coef_width)),
+                          wcoef=np.zeros((n_mat, n_mat, coef_width)),
+                          mu=np.zeros((n_mat, n_mat)), wmu=np.zeros((n_mat, n_mat)),
+                          rng=np.zeros((n_mat, n_mat)), wrng=np.zeros((n_mat, n_mat)),
+                          pdc=np.zeros((1, 1)), hist_init=np.zeros(width))
+        self.pdc = np.zeros((2, max(1, n_pdamp_cols)))
+        self.S = Scalars(f=np.zeros(N_F), i=np.zeros(N_I, np.int64), en_acc=np.zeros(N_E),
+                         en_last=np.zeros(N_E), en_state=np.zeros(N_ES))
+
+    # convenient names (the same arrays as in the bundles)
+    def __getattr__(self, name):
+        for bundle in ("P", "W"):
+            b = self.__dict__.get(bundle)
+            if b is not None and name in b._fields:
+                return getattr(b, name)
+        raise AttributeError(name)
+
+    def args(self) -> tuple:
+        return (self.P, self.W, self.pairs, self.spairs, self.wpairs, self.swpairs, self.idx,
+                self.tab, self.pdc, self.S)
+
+    def grow_pairs(self, needed: int) -> None:
+        cap = max(int(needed * 1.3) + 16, int(len(self.pairs.i) * 1.5))
+        self.pairs = _grown(self.pairs, cap)
+        self.spairs = _grown(self.spairs, cap)
+        self.idx = self.idx._replace(jlist=np.zeros(cap, np.int64))
+
+    def grow_wall_pairs(self, needed: int) -> None:
+        cap = max(int(needed * 1.3) + 16, int(len(self.wpairs.i) * 1.5))
+        self.wpairs = _grown(self.wpairs, cap)
+        self.swpairs = _grown(self.swpairs, cap)
+
+    def grow_cells(self, needed: int) -> None:
+        self.idx = self.idx._replace(cell_head=np.zeros(int(needed * 1.3) + 16, np.int64))
+
+    def nbytes(self) -> int:
+        total = 0
+        for b in (self.P, self.W, self.pairs, self.spairs, self.wpairs, self.swpairs, self.idx,
+                  self.tab, self.S):
+            total += sum(a.nbytes for a in b)
+        return total

@@ -1,0 +1,1 @@
+"""Normal-slot contact sub-models (the first slot the engine evaluates)."""

@@ -1,0 +1,1 @@
+"""Rolling-resistance slot sub-models (torques about the contact-plane axes)."""

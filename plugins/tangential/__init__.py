@@ -1,0 +1,1 @@
+"""Tangential-slot contact sub-models: shear springs with a Coulomb limit."""

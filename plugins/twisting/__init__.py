@@ -1,0 +1,1 @@
+"""Twisting-resistance slot sub-models (torque about the contact normal; 3D)."""
