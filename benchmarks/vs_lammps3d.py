@@ -237,7 +237,13 @@ def main() -> None:
               "first force evaluation vs LAMMPS's first step with no integrator; resultant per "
               "sphere incl. floor and gravity):")
         print("\n".join(force_check(work, vel)))
-    print(f"(work files in {work})")
+    try:
+        import numba
+
+        used = numba.threading_layer()
+    except ValueError:
+        used = "none (no parallel region ran)"
+    print(f"(numba threading layer in use: {used}; work files in {work})")
 
 
 if __name__ == "__main__":

@@ -23,7 +23,7 @@ stored in history as its (t1, t2) components turns with the contact without the 
 anything. Signs: a positive normal force pushes the particles apart; tangential forces and
 torques are those acting **on particle i** (j gets the opposite). Units are SI.
 
-History columns are declared by each slot (``granflow.plugin_api.submodels.HistoryField``); a
+History columns are declared by each slot (``granflow.plugin_api.submodels.HistoryColumn``); a
 contact-plane vector takes two columns (t1, t2 components). When the engine swaps the labels
 i <-> j of a contact (particle re-sorting) it applies each column's declared ``on_swap`` factor.
 

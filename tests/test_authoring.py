@@ -61,9 +61,9 @@ needs_example = pytest.mark.skipif(
 def test_example_package_discovered_runs_and_passes(capsys):
     assert main(["plugins", "--kind", "contact_model"]) in (0, 1)
     out = capsys.readouterr().out
-    assert "linear_cohesion  [granflow-linear-cohesion==0.1.0" in out
+    assert "linear_cohesion  [granflow-linear-cohesion==" in out
     assert main(["run", str(EXAMPLE / "examples" / "collision.yaml"), "--no-progress"]) == 0
     assert "[PASS]" in capsys.readouterr().out
     assert main(["check-plugin", "granflow-linear-cohesion"]) == 0
     out = capsys.readouterr().out
-    assert "16 checks" in out and "FAIL" not in out
+    assert "2 plugin(s)" in out and "FAIL" not in out  # the whole law and its slot form

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from granflow_plugins.diagnostics.energy import TERMS
 
 from granflow.engine.layout import I_NPAIRS, I_NREBUILDS, I_NWPAIRS
 from granflow.engine.simulation import Simulation
@@ -89,9 +90,7 @@ def test_settling_bed_never_gains_energy():
     sim.run()
     diag = sim.diagnostics[0]
     a = np.array(diag.rows)
-    names = ["kinetic", "strain", "slip", "dashpot", "local_damping", "gravity_work",
-             "wall_work", "constraint_work", "balance"]
-    col = {k: a[:, n] for n, k in enumerate(names)}
+    col = {k: a[:, n] for n, k in enumerate(TERMS)}
     mechanical = col["kinetic"] + col["strain"] - col["gravity_work"]
     scale = col["gravity_work"].max()
     # mechanical energy only goes down (dissipation), to the integrator's error

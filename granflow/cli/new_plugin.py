@@ -309,6 +309,7 @@ materials:
 contact:
   normal: {{kind: {name}}}
   tangential: {{kind: linear_history}}
+  lever_arm: contact_point  # LAMMPS' lever; the conformance suite's collisions use it too
 particles:
   - {{x: -0.0102, y: 0, z: 0, radius: 0.01, material: bead, vx: 0.2}}
   - {{x: 0.0102, y: 0, z: 0, radius: 0.01, material: bead, vx: -0.2}}
@@ -330,6 +331,7 @@ materials:
 contact:
   normal: {{kind: {name}}}
   tangential: {{kind: linear_history}}
+  lever_arm: contact_point  # LAMMPS' lever; the conformance suite's collisions use it too
 particles:
   - {{x: -0.0102, y: 0, radius: 0.01, material: bead, vx: 0.2}}
   - {{x: 0.0102, y: 0, radius: 0.01, material: bead, vx: -0.2}}

@@ -8,7 +8,8 @@ from granflow.plugin_api.registry import get_registry
 
 def add_parser(sub) -> None:
     p = sub.add_parser("plugins", help="list installed plugins and their parameters")
-    p.add_argument("--kind", choices=["contact_model", "damping", "wall_driver", "diagnostic"])
+    p.add_argument("--kind", choices=["contact_model", "damping", "wall_driver", "diagnostic",
+                                      "submodel"])
     p.set_defaults(func=main)
 
 
@@ -45,6 +46,14 @@ def main(args) -> int:
                 print(f"    scope: {cls.scope}")
             print("    parameters:")
             print("\n".join(describe_fields(cls.Params)) or "      (none)")
+            if kind == "submodel":
+                print(f"    slot: {'/'.join(cls.slots())}; ABI version {cls.abi_version}")
+                if cls.MaterialParams is not None:
+                    print("    per-material parameters:")
+                    print("\n".join(describe_fields(cls.MaterialParams)))
+                if cls.history:
+                    print("    contact history: " + ", ".join(
+                        f"{h.name} [{h.unit}] ({h.description})" for h in cls.history))
             if kind == "contact_model":
                 print("    per-material parameters:")
                 print("\n".join(describe_fields(cls.MaterialParams)))

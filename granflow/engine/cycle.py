@@ -45,6 +45,12 @@ from granflow.engine.slot_none import particle_damping as pdamp_1
 from granflow_plugins.normal.hooke import kernel as normal_kernel
 from granflow_plugins.tangential.linear_history import kernel as tangential_kernel
 
+normal_kernel = njit(inline="always")(normal_kernel.py_func)
+damping_kernel = njit(inline="always")(damping_kernel.py_func)
+tangential_kernel = njit(inline="always")(tangential_kernel.py_func)
+rolling_kernel = njit(inline="always")(rolling_kernel.py_func)
+twisting_kernel = njit(inline="always")(twisting_kernel.py_func)
+
 DIM = 3                     # 2: disks in the x-y plane; 3: spheres
 NR = 3                      # rotational components: 1 in 2D (about z), 3 in 3D
 ENERGY = True               # energy bookkeeping every step
@@ -71,8 +77,10 @@ NPF = DIM + 2 * NR + 1
 # chunk partial sums
 S_STRAIN, S_CONTACTS, S_DMAX2, S_SLIP, S_WCONTACTS, S_NORMAL, S_SLOTDAMP = range(7)
 N_S = 7
-SCR_V = abi.N_G + abi.N_O  # scratch row: g, out, then 3-vectors
-N_SCR = SCR_V + 13 * 3
+SCR_V = abi.N_G + abi.N_O  # scratch row: g, out, 13 3-vectors, coefficients, history
+SCR_C = SCR_V + 13 * 3
+SCR_H = SCR_C + C_W1
+N_SCR = SCR_H + H_W1
 
 
 @njit(cache=True)
@@ -82,6 +90,30 @@ def n_chunks(n):
     return min(NCHUNK, max(1, (n + 63) // 64))
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _contact_slots(table, mi, mj, last, hist, k, g, cb, hb, out):
+    """One contact's slots: its material pair's coefficients into cb (when the pair differs
+    from ``last``, the one loaded), its history row into hb, the slots, the history back.
+    Returns the pair now loaded."""
+    pair = mi * table.shape[1] + mj
+    if pair != last:
+        for col in range(C_W1):
+            cb[col] = table[mi, mj, col]
+    for col in range(H_W1):
+        hb[col] = hist[k, col]
+    _evaluate(g, cb[C_N0:C_N1], cb[C_D0:C_D1], cb[C_T0:C_T1], cb[C_R0:C_R1], cb[C_W0:C_W1],
+              hb[H_N0:H_N1], hb[H_D0:H_D1], hb[H_T0:H_T1], hb[H_R0:H_R1], hb[H_W0:H_W1], out)
+    for col in range(H_W1):
+        hist[k, col] = hb[col]
+    return pair
+
+
+@njit(cache=True)
+def _slot_views(scr, c):
+    """The coefficient and history views into chunk c's scratch row."""
+    return scr[c, SCR_C:SCR_H], scr[c, SCR_H:N_SCR]
+
+
 @njit(cache=True)
 def _vec(scr, c, k):
     """The k-th 3-vector of chunk c's scratch row (a view: no allocation)."""
@@ -89,25 +121,27 @@ def _vec(scr, c, k):
 
 
 @njit(cache=True, error_model="numpy")
-def _evaluate(g, c, h, out):
-    """The slots in the engine's order, for one contact: g geometry, c the pair's packed
-    coefficients of all slots, h its history row, out the accumulators."""
+def _evaluate(g, cn, cd, ct, cr, cw, hn, hd, ht, hr, hw, out):
+    """The slots in the engine's order, for one contact: g geometry, c* each slot's packed
+    coefficients and h* its history columns (views into the chunk's scratch row, made once
+    per chunk: a view per contact would cost two atomic reference-count updates each), out
+    the accumulators."""
     for k in range(abi.N_O):
         out[k] = 0.0
     if NEED_A:
         g[abi.G_A] = math.sqrt(g[abi.G_R_EFF] * max(g[abi.G_DELTA], 0.0))
-    normal_kernel(g, c[C_N0:C_N1], h[H_N0:H_N1], out)
-    damping_kernel(g, c[C_D0:C_D1], h[H_D0:H_D1], out)
+    normal_kernel(g, cn, hn, out)
+    damping_kernel(g, cd, hd, out)
     if not NORMAL_SETS_FNCRIT:
         if FNCRIT_TOTAL:
             out[abi.O_FN_CRIT] = abs(out[abi.O_FN] + out[abi.O_FN_DAMP])
         else:
             out[abi.O_FN_CRIT] = max(out[abi.O_FN], 0.0)
-    tangential_kernel(g, c[C_T0:C_T1], h[H_T0:H_T1], out)
+    tangential_kernel(g, ct, ht, out)
     if ROLLING:
-        rolling_kernel(g, c[C_R0:C_R1], h[H_R0:H_R1], out)
+        rolling_kernel(g, cr, hr, out)
     if TWISTING:
-        twisting_kernel(g, c[C_W0:C_W1], h[H_W0:H_W1], out)
+        twisting_kernel(g, cw, hw, out)
 
 
 @njit(cache=True, error_model="numpy")
@@ -165,6 +199,8 @@ def _pair_chunk(c, nch, P, pairs, tab, f, iv, dt, chunk, scr):
     m = _vec(scr, c, 6)
     t1 = _vec(scr, c, 7)
     t2 = _vec(scr, c, 8)
+    cb, hb = _slot_views(scr, c)
+    last = -1  # material pair whose coefficients are in cb
     g[abi.G_DT] = dt
     g[abi.G_DIM] = DIM
     s_strain = 0.0
@@ -199,7 +235,7 @@ def _pair_chunk(c, nch, P, pairs, tab, f, iv, dt, chunk, scr):
             p_act[k] = 1
             p_t0[k] = t
         n_act += 1
-        contact_frame(DIM, n, p_t1[k], fresh, t1, t2)
+        contact_frame(DIM, n, p_t1, k, fresh, t1, t2)
         delta = rsum - dist
         li = rad[i] - 0.5 * delta if LEVER_CONTACT_POINT else rad[i]
         lj = rad[j] - 0.5 * delta if LEVER_CONTACT_POINT else rad[j]
@@ -213,7 +249,7 @@ def _pair_chunk(c, nch, P, pairs, tab, f, iv, dt, chunk, scr):
         g[abi.G_M_EFF] = mass[i] * mass[j] / (mass[i] + mass[j])
         g[abi.G_FRESH] = 1.0 if fresh else 0.0
         g[abi.G_MU] = mu[mi, mj]
-        _evaluate(g, coef[mi, mj], p_hist[k], out)
+        last = _contact_slots(coef, mi, mj, last, p_hist, k, g, cb, hb, out)
         _assemble(out, n, t1, t2, fo, q, m)
         for a in range(DIM):
             p_pf[k, a] = fo[a]
@@ -314,6 +350,8 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
     ti = _vec(scr, c, 8)
     t1 = _vec(scr, c, 9)
     t2 = _vec(scr, c, 10)
+    cb, hb = _slot_views(scr, c)
+    last = -1
     g[abi.G_DT] = dt
     g[abi.G_DIM] = DIM
     s_strain = 0.0
@@ -357,7 +395,7 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
         for k in range(wstart[i], wstart[i + 1]):
             w = q_w[k]
             mw = wmat[w]
-            nx, ny, nz, dist = _wall_normal(wkind[w], wgeo[w], pos[i, 0], pos[i, 1], pz)
+            nx, ny, nz, dist = _wall_normal(wkind[w], wgeo, w, pos[i, 0], pos[i, 1], pz)
             if wact[w] == 0 or dist >= ri + wrng[mi, mw]:
                 fill_row(q_wf, k, 0.0)
                 if q_act[k]:
@@ -371,7 +409,7 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
                 q_act[k] = 1
                 q_t0[k] = t
             n_act += 1
-            contact_frame(DIM, n, q_t1[k], fresh, t1, t2)
+            contact_frame(DIM, n, q_t1, k, fresh, t1, t2)
             delta = ri - dist
             li = ri - 0.5 * delta if LEVER_CONTACT_POINT else ri
             for a in range(DIM):
@@ -383,7 +421,7 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
             g[abi.G_M_EFF] = mass[i]
             g[abi.G_FRESH] = 1.0 if fresh else 0.0
             g[abi.G_MU] = wmu[mi, mw]
-            _evaluate(g, wcoef[mi, mw], q_hist[k], out)
+            last = _contact_slots(wcoef, mi, mw, last, q_hist, k, g, cb, hb, out)
             _assemble(out, n, t1, t2, fo, q, m)
             for a in range(DIM):
                 q_wf[k, a] = fo[a]

@@ -12,9 +12,9 @@ from granflow import abi
 
 
 @njit(cache=True, error_model="numpy")
-def contact_frame(dim, n, t1store, fresh, t1, t2):
+def contact_frame(dim, n, t1s, k, fresh, t1, t2):
     """The contact's tangent basis (t1, t2 = n x t1; written into t1 and t2) for the unit
-    normal n. 2D: t1 = (-n_y, n_x), t2 = z. 3D: the stored t1 projected onto the new
+    normal n. 2D: t1 = (-n_y, n_x), t2 = z. 3D: the stored t1 (row k of t1s) projected onto the new
     tangent plane and renormalised (a fresh contact takes the axis least aligned with n),
     then stored again."""
     if dim == 2:
@@ -25,13 +25,13 @@ def contact_frame(dim, n, t1store, fresh, t1, t2):
         t2[1] = 0.0
         t2[2] = 1.0
         return
-    if fresh or (t1store[0] == 0.0 and t1store[1] == 0.0 and t1store[2] == 0.0):
+    if fresh or (t1s[k, 0] == 0.0 and t1s[k, 1] == 0.0 and t1s[k, 2] == 0.0):
         if abs(n[0]) < 0.9:
             t1[0], t1[1], t1[2] = 1.0, 0.0, 0.0
         else:
             t1[0], t1[1], t1[2] = 0.0, 1.0, 0.0
     else:
-        t1[0], t1[1], t1[2] = t1store[0], t1store[1], t1store[2]
+        t1[0], t1[1], t1[2] = t1s[k, 0], t1s[k, 1], t1s[k, 2]
     p = t1[0] * n[0] + t1[1] * n[1] + t1[2] * n[2]
     t1[0] -= p * n[0]
     t1[1] -= p * n[1]
@@ -40,7 +40,7 @@ def contact_frame(dim, n, t1store, fresh, t1, t2):
     t1[0] /= m
     t1[1] /= m
     t1[2] /= m
-    t1store[0], t1store[1], t1store[2] = t1[0], t1[1], t1[2]
+    t1s[k, 0], t1s[k, 1], t1s[k, 2] = t1[0], t1[1], t1[2]
     t2[0] = n[1] * t1[2] - n[2] * t1[1]
     t2[1] = n[2] * t1[0] - n[0] * t1[2]
     t2[2] = n[0] * t1[1] - n[1] * t1[0]

@@ -85,6 +85,10 @@ def selection_block(sel: SlotSelection) -> str:
         "SINK": sel.sink, "WALL_EVENTS": sel.wall_events,
         "N_PDAMP": len(sel.particle_dampings), "PARALLEL": sel.parallel,
     }
+    # the slot kernels are re-jitted with numba's IR inlining, so each call vanishes into
+    # _evaluate (a plain call costs ~80 ns per contact: argument marshalling of four arrays)
+    for slot in SLOTS:
+        lines.append(f"{slot}_kernel = njit(inline='always')({slot}_kernel.py_func)")
     lines += [f"{k} = {v!r}" for k, v in flags.items()]
     for prefix, offs in (("C", sel.coef_offsets), ("H", sel.hist_offsets)):
         names = ", ".join(f"{prefix}_{s[0].upper() if s != 'twisting' else 'W'}{e}"

@@ -199,7 +199,7 @@ def find_wall_pairs(P, W, f, iv, out_i, out_w):
         for w in range(W.kind.shape[0]):
             if W.act[w] == 0:
                 continue
-            _nx, _ny, _nz, dist = wall_normal(W.kind[w], W.geo[w], pos[i, 0], pos[i, 1], pz)
+            _nx, _ny, _nz, dist = wall_normal(W.kind[w], W.geo, w, pos[i, 0], pos[i, 1], pz)
             if dist < P.rad[i] + extra:
                 if count < cap:
                     out_i[count] = i

@@ -33,31 +33,31 @@ def _towards(px, py, pz, cx, cy, cz):
 
 
 @njit
-def _closest_on_triangle(px, py, pz, g):
-    """Closest point of triangle (g[0:3], g[3:6], g[6:9]) to p (Ericson, Real-Time Collision
-    Detection, 5.1.5)."""
-    ax, ay, az = g[0], g[1], g[2]
-    abx, aby, abz = g[3] - ax, g[4] - ay, g[5] - az
-    acx, acy, acz = g[6] - ax, g[7] - ay, g[8] - az
+def _closest_on_triangle(px, py, pz, geo, row):
+    """Closest point of the triangle in row ``row`` of geo (vertices at columns 0:3, 3:6,
+    6:9) to p (Ericson, Real-Time Collision Detection, 5.1.5)."""
+    ax, ay, az = geo[row, 0], geo[row, 1], geo[row, 2]
+    abx, aby, abz = geo[row, 3] - ax, geo[row, 4] - ay, geo[row, 5] - az
+    acx, acy, acz = geo[row, 6] - ax, geo[row, 7] - ay, geo[row, 8] - az
     apx, apy, apz = px - ax, py - ay, pz - az
     d1 = abx * apx + aby * apy + abz * apz
     d2 = acx * apx + acy * apy + acz * apz
     if d1 <= 0.0 and d2 <= 0.0:
         return ax, ay, az
-    bpx, bpy, bpz = px - g[3], py - g[4], pz - g[5]
+    bpx, bpy, bpz = px - geo[row, 3], py - geo[row, 4], pz - geo[row, 5]
     d3 = abx * bpx + aby * bpy + abz * bpz
     d4 = acx * bpx + acy * bpy + acz * bpz
     if d3 >= 0.0 and d4 <= d3:
-        return g[3], g[4], g[5]
+        return geo[row, 3], geo[row, 4], geo[row, 5]
     vc = d1 * d4 - d3 * d2
     if vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
         v = d1 / (d1 - d3)
         return ax + v * abx, ay + v * aby, az + v * abz
-    cpx, cpy, cpz = px - g[6], py - g[7], pz - g[8]
+    cpx, cpy, cpz = px - geo[row, 6], py - geo[row, 7], pz - geo[row, 8]
     d5 = abx * cpx + aby * cpy + abz * cpz
     d6 = acx * cpx + acy * cpy + acz * cpz
     if d6 >= 0.0 and d5 <= d6:
-        return g[6], g[7], g[8]
+        return geo[row, 6], geo[row, 7], geo[row, 8]
     vb = d5 * d2 - d1 * d6
     if vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
         w = d2 / (d2 - d6)
@@ -65,7 +65,9 @@ def _closest_on_triangle(px, py, pz, g):
     va = d3 * d6 - d5 * d4
     if va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:
         w = (d4 - d3) / ((d4 - d3) + (d5 - d6))
-        return (g[3] + w * (g[6] - g[3]), g[4] + w * (g[7] - g[4]), g[5] + w * (g[8] - g[5]))
+        return (geo[row, 3] + w * (geo[row, 6] - geo[row, 3]),
+                geo[row, 4] + w * (geo[row, 7] - geo[row, 4]),
+                geo[row, 5] + w * (geo[row, 8] - geo[row, 5]))
     denom = 1.0 / (va + vb + vc)
     v = vb * denom
     w = vc * denom
@@ -73,42 +75,47 @@ def _closest_on_triangle(px, py, pz, g):
 
 
 @njit
-def _axial(px, py, pz, g):
-    """(s, radial vector, its length) of p about the axis through g[0:3] along g[3:6]."""
-    wx, wy, wz = px - g[0], py - g[1], pz - g[2]
-    s = wx * g[3] + wy * g[4] + wz * g[5]
-    rx, ry, rz = wx - s * g[3], wy - s * g[4], wz - s * g[5]
+def _axial(px, py, pz, geo, row):
+    """(s, radial vector, its length) of p about the axis of row ``row`` of geo (through columns
+    0:3, along 3:6)."""
+    wx, wy, wz = px - geo[row, 0], py - geo[row, 1], pz - geo[row, 2]
+    s = wx * geo[row, 3] + wy * geo[row, 4] + wz * geo[row, 5]
+    rx, ry, rz = wx - s * geo[row, 3], wy - s * geo[row, 4], wz - s * geo[row, 5]
     return s, rx, ry, rz, math.sqrt(rx * rx + ry * ry + rz * rz)
 
 
 @njit(cache=True)  # engine-only dependencies: see codegen.sanitise_engine_cache
-def wall_normal(kind, g, px, py, pz):
-    """(n_x, n_y, n_z, dist) from wall row g of the given kind to the point p (see module)."""
+def wall_normal(kind, geo, row, px, py, pz):
+    """(n_x, n_y, n_z, dist) from the wall in row ``row`` of ``Walls.geo`` (of the given kind)
+    to the point p (see the module docstring). Rows are indexed, not sliced: no array view (and no
+    reference counting) per contact."""
     if kind == WALL_PLANE:
-        dist = (px - g[0]) * g[3] + (py - g[1]) * g[4] + (pz - g[2]) * g[5]
-        return g[3], g[4], g[5], dist
+        dist = ((px - geo[row, 0]) * geo[row, 3] + (py - geo[row, 1]) * geo[row, 4]
+                + (pz - geo[row, 2]) * geo[row, 5])
+        return geo[row, 3], geo[row, 4], geo[row, 5], dist
     if kind == WALL_SEGMENT:
-        ex = g[3] - g[0]
-        ey = g[4] - g[1]
-        s = ((px - g[0]) * ex + (py - g[1]) * ey) / (ex * ex + ey * ey)
+        ex = geo[row, 3] - geo[row, 0]
+        ey = geo[row, 4] - geo[row, 1]
+        s = ((px - geo[row, 0]) * ex + (py - geo[row, 1]) * ey) / (ex * ex + ey * ey)
         s = min(max(s, 0.0), 1.0)
-        return _towards(px, py, pz, g[0] + s * ex, g[1] + s * ey, 0.0)
+        return _towards(px, py, pz, geo[row, 0] + s * ex, geo[row, 1] + s * ey, 0.0)
     if kind == WALL_TRIANGLE:
-        cx, cy, cz = _closest_on_triangle(px, py, pz, g)
+        cx, cy, cz = _closest_on_triangle(px, py, pz, geo, row)
         return _towards(px, py, pz, cx, cy, cz)
     if kind == WALL_CYLINDER:
-        s, rx, ry, rz, rho = _axial(px, py, pz, g)
+        s, rx, ry, rz, rho = _axial(px, py, pz, geo, row)
         if rho == 0.0:
             return 0.0, 0.0, 0.0, math.inf
-        s = min(max(s, -g[7]), g[7])
-        f = g[6] / rho
-        return _towards(px, py, pz, g[0] + s * g[3] + f * rx, g[1] + s * g[4] + f * ry,
-                        g[2] + s * g[5] + f * rz)
+        s = min(max(s, -geo[row, 7]), geo[row, 7])
+        f = geo[row, 6] / rho
+        return _towards(px, py, pz, geo[row, 0] + s * geo[row, 3] + f * rx,
+                        geo[row, 1] + s * geo[row, 4] + f * ry,
+                        geo[row, 2] + s * geo[row, 5] + f * rz)
     if kind == WALL_ANNULUS:
-        s, rx, ry, rz, rho = _axial(px, py, pz, g)
-        rc = min(max(rho, g[6]), g[7])
+        s, rx, ry, rz, rho = _axial(px, py, pz, geo, row)
+        rc = min(max(rho, geo[row, 6]), geo[row, 7])
         f = rc / rho if rho > 0.0 else 0.0
-        return _towards(px, py, pz, g[0] + f * rx, g[1] + f * ry, g[2] + f * rz)
+        return _towards(px, py, pz, geo[row, 0] + f * rx, geo[row, 1] + f * ry, geo[row, 2] + f * rz)
     return 0.0, 0.0, 0.0, math.inf
 
 

@@ -17,8 +17,8 @@ def cap_plane(f1, f2, fmax):
         if abs(f1) > fmax:
             return math.copysign(fmax, f1), 0.0, True
         return f1, 0.0, False
-    mag = math.sqrt(f1 * f1 + f2 * f2)
-    if mag > fmax:
-        s = fmax / mag
+    mag2 = f1 * f1 + f2 * f2
+    if mag2 > fmax * fmax:  # the square root only when the limit is reached
+        s = fmax / math.sqrt(mag2)
         return f1 * s, f2 * s, True
     return f1, f2, False

@@ -206,6 +206,13 @@ def _fit_warren_spring(sigma: np.ndarray, tau: np.ndarray) -> WarrenSpringLocus:
     return WarrenSpringLocus(float(p[0]), float(p[1]), float(p[2]), cov)
 
 
+def _snap(intercept: float, tau: np.ndarray) -> float:
+    """A fitted cohesion within the fit's round-off (64 ulp of the largest shear stress) is
+    zero: a cohesionless locus must give sigma_c = 0 and ff_c = inf, not 1e-16 kPa and 1e17."""
+    scale = float(np.max(np.abs(tau))) if len(tau) else 0.0
+    return 0.0 if abs(intercept) <= 64 * np.finfo(float).eps * scale else intercept
+
+
 def fit_yield_locus(
     sigma: np.ndarray,
     tau: np.ndarray,
@@ -217,12 +224,12 @@ def fit_yield_locus(
     tau = np.asarray(tau, dtype=float)
     if method == "linear":
         line = fit_line(sigma, tau)
-        return LinearLocus(line.intercept, line.slope, line.cov, method)
+        return LinearLocus(_snap(line.intercept, tau), line.slope, line.cov, method)
     if method == "linear-preshear":
         if preshear is None:
             raise ValueError("method 'linear-preshear' needs the pre-shear point")
         line = fit_line(np.append(sigma, preshear[0]), np.append(tau, preshear[1]))
-        return LinearLocus(line.intercept, line.slope, line.cov, method)
+        return LinearLocus(_snap(line.intercept, tau), line.slope, line.cov, method)
     if method == "warren-spring":
         return _fit_warren_spring(sigma, tau)
     raise ValueError(f"unknown yield-locus method {method!r} (choose from {', '.join(METHODS)})")

@@ -60,7 +60,9 @@ class HookeNormal(SubModel):
 
     @classmethod
     def timestep_hint(cls, coeff, m_eff, r_eff):
-        return 0.2 * math.pi * math.sqrt(m_eff / coeff[KN])  # t_c / 5 of the undamped pair
+        # t_c / 20 of the undamped pair: dt: auto (safety 0.5) gives 40 steps per contact,
+        # where leapfrog's energy error stays below 1e-3 of the impact energy
+        return 0.05 * math.pi * math.sqrt(m_eff / coeff[KN])
 
     @classmethod
     def analytic_collision(cls, coeff, m_eff, r_eff, speed):

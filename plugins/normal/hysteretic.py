@@ -173,6 +173,8 @@ class HystereticNormal(SubModel):
     abi_version = ABI_VERSION
     Params = HystereticNormalParams
     MaterialParams = HystereticNormalMaterial
+    examples = ({"materials": [{"kn_load": 1e6, "kn_unload": 2e6},
+                               {"kn_load": 1.5e6, "kn_unload": 2.5e6}]},)
     history = (
         HistoryColumn("delta_max", "largest overlap of this contact so far", "m"),
         HistoryColumn("delta_prev", "overlap at the previous step (energy bookkeeping)", "m"),

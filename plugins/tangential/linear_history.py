@@ -42,7 +42,7 @@ from granflow.laws.mixing import series
 from granflow.laws.plane import cap_plane
 from granflow.plugin_api import PluginParams, SubModel, plane_vector
 
-KT, CAP_TOTAL, X_GAMMA_T = range(3)
+KT, CAP_TOTAL, X_GAMMA_T, INV_KT = range(4)
 
 
 class LinearTangentialMaterial(BaseModel):
@@ -62,8 +62,9 @@ class LinearHistoryParams(PluginParams):
 
 
 @njit
-def coulomb_spring(g, out, h, kt, cap_total, x_gamma_t):
-    """Shared by spring laws whose force history is h[0:2]: update, limit, book, output."""
+def coulomb_spring(g, out, h, kt, cap_total, x_gamma_t, inv_kt):
+    """Shared by spring laws whose force history is h[0:2]: update, limit, book, output
+    (inv_kt = 1/kt: multiplications instead of divisions on the hot path)."""
     dt = g[G_DT]
     v1 = g[G_VT1]
     v2 = g[G_VT2]
@@ -76,7 +77,9 @@ def coulomb_spring(g, out, h, kt, cap_total, x_gamma_t):
     o2 = h[1]
     s1 = o1 - kt * v1 * dt
     s2 = o2 - kt * v2 * dt
-    eta = out[O_ETA_T] + 2.0 * out[O_BETA_T] * math.sqrt(g[G_M_EFF] * kt) + x_gamma_t * out[O_ETA_N]
+    eta = out[O_ETA_T] + x_gamma_t * out[O_ETA_N]
+    if out[O_BETA_T] != 0.0:
+        eta += 2.0 * out[O_BETA_T] * math.sqrt(g[G_M_EFF] * kt)
     d1 = -eta * v1
     d2 = -eta * v2
     fmax = g[G_MU] * max(out[O_FN_CRIT], 0.0)
@@ -90,7 +93,7 @@ def coulomb_spring(g, out, h, kt, cap_total, x_gamma_t):
             d1 = 0.0
             d2 = 0.0
     if capped:
-        out[O_W_SLIP] += 0.5 * ((s1 - n1) * (o1 + n1) + (s2 - n2) * (o2 + n2)) / kt
+        out[O_W_SLIP] += 0.5 * ((s1 - n1) * (o1 + n1) + (s2 - n2) * (o2 + n2)) * inv_kt
     h[0] = n1
     h[1] = n2
     out[O_FT1] = n1 + d1
@@ -98,12 +101,12 @@ def coulomb_spring(g, out, h, kt, cap_total, x_gamma_t):
     out[O_FT_DAMP1] = d1
     out[O_FT_DAMP2] = d2
     out[O_ETA_T] = eta
-    out[O_U] += 0.5 * (n1 * n1 + n2 * n2) / kt
+    out[O_U] += 0.5 * (n1 * n1 + n2 * n2) * inv_kt
 
 
 @njit
 def kernel(g, c, h, out):
-    coulomb_spring(g, out, h, c[KT], c[CAP_TOTAL] != 0.0, c[X_GAMMA_T])
+    coulomb_spring(g, out, h, c[KT], c[CAP_TOTAL] != 0.0, c[X_GAMMA_T], c[INV_KT])
 
 
 class LinearHistory(SubModel):
@@ -120,9 +123,10 @@ class LinearHistory(SubModel):
 
     @classmethod
     def pack(cls, params, mat_i, mat_j, wall):
-        return np.array([series(mat_i.kt, mat_j.kt), float(params.cap == "total"),
-                         params.x_gamma_t])
+        kt = series(mat_i.kt, mat_j.kt)
+        return np.array([kt, float(params.cap == "total"), params.x_gamma_t,
+                         1.0 / kt if kt > 0 else 0.0])
 
     @classmethod
     def timestep_hint(cls, coeff, m_eff, r_eff):
-        return 0.2 * math.pi * math.sqrt(m_eff / coeff[KT]) if coeff[KT] > 0 else None
+        return 0.05 * math.pi * math.sqrt(m_eff / coeff[KT]) if coeff[KT] > 0 else None

@@ -79,7 +79,9 @@ def kernel(g, c, h, out):
     o2 = h[1]
     x1 = o1 + v1 * dt
     x2 = o2 + v2 * dt
-    eta = out[O_ETA_T] + 2.0 * out[O_BETA_T] * math.sqrt(g[G_M_EFF] * kt) + c[X_GAMMA_T] * out[O_ETA_N]
+    eta = out[O_ETA_T] + c[X_GAMMA_T] * out[O_ETA_N]
+    if out[O_BETA_T] != 0.0:
+        eta += 2.0 * out[O_BETA_T] * math.sqrt(g[G_M_EFF] * kt)
     d1 = -eta * v1
     d2 = -eta * v2
     fmax = g[G_MU] * max(out[O_FN_CRIT], 0.0)
