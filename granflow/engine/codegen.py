@@ -161,7 +161,12 @@ def kernel_module(sel: Selection):
     """Import (rendering if needed) the fused kernel module for a selection."""
     sanitise_engine_cache()
     source = render(sel)
-    name = f"granflow_fused_{cache_key(sel, source)}"
+    return import_generated(f"granflow_fused_{cache_key(sel, source)}", source)
+
+
+def import_generated(name: str, source: str):
+    """Write ``source`` as ``<cache>/<name>.py`` (atomically, if absent or different) and
+    import it, registered in ``sys.modules`` before it runs (numba's cache needs that)."""
     if name in sys.modules:
         return sys.modules[name]
     path = cache_dir() / f"{name}.py"

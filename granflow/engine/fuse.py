@@ -10,8 +10,6 @@ generated. ``GRANFLOW_CACHE_DIR`` moves the cache (default ``~/.cache/granflow``
 from __future__ import annotations
 
 import hashlib
-import importlib.util
-import os
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,7 +17,7 @@ from pathlib import Path
 import numba
 
 from granflow.abi import SLOTS
-from granflow.engine.codegen import _package_sources, cache_dir, sanitise_engine_cache
+from granflow.engine.codegen import _package_sources, import_generated, sanitise_engine_cache
 
 BEGIN = "# >>> selection"
 END = "# <<< selection"
@@ -127,16 +125,4 @@ def cycle_module(sel: SlotSelection):
     """Import (rendering if needed) the fused cycle module of a selection."""
     sanitise_engine_cache()
     source = render(sel)
-    name = f"granflow_cycle_{_key(sel, source)}"
-    if name in sys.modules:
-        return sys.modules[name]
-    path = cache_dir() / f"{name}.py"
-    if not path.exists() or path.read_text() != source:
-        tmp = path.with_suffix(f".tmp{os.getpid()}")
-        tmp.write_text(source)
-        os.replace(tmp, path)
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+    return import_generated(f"granflow_cycle_{_key(sel, source)}", source)

@@ -77,6 +77,22 @@ def _padded(rows: list[np.ndarray]) -> np.ndarray:
     return out
 
 
+def set_mass_and_inertia(cfg, material_names, rad, mat, mass, inertia) -> None:
+    """Fill mass (kg) and inertia (kg m^2) from radii, material indices and the config's mass
+    model (sphere: 4/3 pi R^3 rho, 2/5 m R^2; disk: pi R^2 t rho, 1/2 m R^2). Python float
+    arithmetic, particle by particle: numpy's power rounds differently in the last bit, and a
+    chaotic bed would then not reproduce earlier runs."""
+    rho = [cfg.materials[n].density or 0.0 for n in material_names]
+    for k, (r, m_idx) in enumerate(zip(rad.tolist(), mat.tolist(), strict=True)):
+        if cfg.mass_model.kind == "sphere":
+            m = 4.0 / 3.0 * math.pi * r**3 * rho[m_idx]
+            inertia[k] = 0.4 * m * r**2
+        else:
+            m = math.pi * r**2 * cfg.mass_model.thickness * rho[m_idx]
+            inertia[k] = 0.5 * m * r**2
+        mass[k] = m
+
+
 class RunInterrupted(Exception):
     """Ctrl-C during ``Simulation.run``: the run stopped cleanly between two kernel chunks
     (after the checkpoint callback, if any, saved the state)."""
@@ -196,17 +212,7 @@ class Simulation:
         cfg, st = self.cfg, self.state
         for name in ("pos", "vel", "omg", "rad", "mat", "fix"):
             getattr(st, name)[:] = pa[name]
-        rho = [cfg.materials[n].density or 0.0 for n in self.material_names]
-        # Python float arithmetic, particle by particle: numpy's power rounds differently
-        # in the last bit, and a chaotic bed would then not reproduce earlier runs
-        for k, (r, m_idx) in enumerate(zip(st.rad.tolist(), st.mat.tolist(), strict=True)):
-            if cfg.mass_model.kind == "sphere":
-                m = 4.0 / 3.0 * math.pi * r**3 * rho[m_idx]
-                st.inertia[k] = 0.4 * m * r**2
-            else:
-                m = math.pi * r**2 * cfg.mass_model.thickness * rho[m_idx]
-                st.inertia[k] = 0.5 * m * r**2
-            st.mass[k] = m
+        set_mass_and_inertia(cfg, self.material_names, st.rad, st.mat, st.mass, st.inertia)
         st.pos_ref[:] = st.pos
 
     def _build_walls(self, driver_classes: list[type]) -> None:

@@ -16,7 +16,7 @@ import numpy as np
 from granflow.abi import SLOTS
 from granflow.engine import constants as K
 from granflow.engine import fuse
-from granflow.engine.simulation import RunInterrupted, Simulation
+from granflow.engine.simulation import RunInterrupted, Simulation, set_mass_and_inertia
 from granflow.engine.slot_state import SlotState
 from granflow.laws.mixing import combine_friction
 from granflow.plugin_api.registry import Registry, get_registry
@@ -33,7 +33,7 @@ def _unit(v) -> np.ndarray:
     return a / np.linalg.norm(a)
 
 
-def wall_rows(w, dim: int) -> list[tuple[int, np.ndarray]]:
+def wall_rows(w) -> list[tuple[int, np.ndarray]]:
     """(wall kind, geometry row) for each primitive of a config wall."""
     rows = []
     if w.points is not None:
@@ -99,7 +99,7 @@ class SlotSimulation:
         self.wall_ids: list[str] = []
         rows = []
         for w in walls:
-            for kind, g in wall_rows(w, dim):
+            for kind, g in wall_rows(w):
                 rows.append((w, kind, g))
                 self.wall_ids.append(w.id)
         self._build_slot_layout()
@@ -120,10 +120,9 @@ class SlotSimulation:
         self.generation = None  # the PackResult when particles were packed
         particles = self._particle_arrays()
         n = len(particles["rad"])
-        self.n_particles = n
-        self.state = st = SlotState(n, len(rows), dim, self.hist_width, energy,
-                                    len(self.material_names), self.coef_width,
-                                    max([len(c.pack(p)) for c, p in self.particle_dampings] + [1]))
+        self.state = SlotState(n, len(rows), dim, self.hist_width, energy,
+                               len(self.material_names), self.coef_width,
+                               max([len(c.pack(p)) for c, p in self.particle_dampings] + [1]))
         self._build_particles(particles)
         self._build_walls(rows, cfg.events)
         self._build_tables()
@@ -146,7 +145,6 @@ class SlotSimulation:
         self.started = False
         self.next_sample: list[int | None] = []
         self.diagnostics = [c(p, self) for c, p in zip(diag_classes, cfg.diagnostics, strict=True)]
-        del st
 
     # -- building -----------------------------------------------------------------------------
     def _build_slot_layout(self) -> None:
@@ -217,15 +215,7 @@ class SlotSimulation:
         cfg, P = self.cfg, self.state.P
         for name in ("pos", "vel", "omg", "rad", "mat", "fix"):
             getattr(P, name)[:] = pa[name]
-        rho = [cfg.materials[n].density or 0.0 for n in self.material_names]
-        for k, (r, m_idx) in enumerate(zip(P.rad.tolist(), P.mat.tolist(), strict=True)):
-            if cfg.mass_model.kind == "sphere":
-                m = 4.0 / 3.0 * math.pi * r**3 * rho[m_idx]
-                P.inertia[k] = 0.4 * m * r**2
-            else:
-                m = math.pi * r**2 * cfg.mass_model.thickness * rho[m_idx]
-                P.inertia[k] = 0.5 * m * r**2
-            P.mass[k] = m
+        set_mass_and_inertia(cfg, self.material_names, P.rad, P.mat, P.mass, P.inertia)
         P.pos_ref[:] = P.pos
 
     def _build_walls(self, rows, events) -> None:

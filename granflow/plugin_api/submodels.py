@@ -30,7 +30,6 @@ from typing import Any, ClassVar
 import numpy as np
 from pydantic import BaseModel
 
-from granflow.abi import SLOTS
 from granflow.plugin_api.kinds import Conformance, PluginParams
 
 
@@ -107,6 +106,3 @@ class SubModel(Conformance):
         normal law alone: ``e_n``, ``t_c`` (s), ``delta_max`` (m), ``rtol``; None: none."""
         return None
 
-
-def slot_names() -> tuple[str, ...]:
-    return SLOTS
