@@ -82,7 +82,7 @@ def run_granflow(tag: str, steps: int, warmup: int, threads: int, vel) -> dict:
 
     sim = slot_sim(tag, warmup + steps, threads, vel)
     iv = sim.state.S.i
-    n = sim.n_particles
+    n = len(sim.state.P.rad)
     sim.start_diagnostics()  # the run's first re-sort (N >= 1000), as SlotSimulation.run does
     sim.advance(warmup)
     ke0, z0 = guard(sim)
