@@ -147,7 +147,7 @@ def sanitise_engine_cache() -> None:
 
     cached = (neighbours.rebuild, neighbours.build_csr, energy.energy_pass, verlet.rebuild,
               step.energy_pass, step.move_walls, step.remove_walls, walls.wall_normal,
-              walls.translate, frame.contact_frame, frame.kinematics, frame.assemble)
+              walls.translate, frame.tangent_basis, frame.kinematics, frame.slot_torque)
     stamp = Path(cached[0]._cache.cache_path) / "granflow-engine-sources.sha256"
     if stamp.exists() and stamp.read_text() == digest:
         return

@@ -27,9 +27,9 @@ from numba import njit, prange
 
 from granflow import abi
 from granflow.engine import constants as K
-from granflow.engine.frame import assemble as _assemble
-from granflow.engine.frame import contact_frame
 from granflow.engine.frame import kinematics as _kinematics
+from granflow.engine.frame import slot_torque as _slot_torque
+from granflow.engine.frame import tangent_basis as _tangent_basis
 from granflow.engine.rows import fill_2d, fill_row, set_row
 from granflow.engine.step import energy_pass, move_walls, remove_walls
 from granflow.engine.verlet import rebuild as _rebuild
@@ -69,6 +69,10 @@ PARALLEL = True
 # <<< selection
 # isort: on
 
+# The per-contact code runs without numba's reference counting: it allocates nothing, and
+# each array view bound to a variable would otherwise cost an atomic increment and decrement
+# (about a dozen per contact once the slot kernels are inlined: 4x the pair pass's cost).
+HOT = {"cache": True, "error_model": "numpy", "_nrt": False}
 NCHUNK = 256
 PF_Q = DIM                 # pairs.pf columns: force on i (0:DIM), n x F_t (PF_Q:PF_Q+NR),
 PF_M = DIM + NR            # slot torque on i (PF_M:PF_M+NR), half the overlap (PF_HD)
@@ -77,8 +81,7 @@ NPF = DIM + 2 * NR + 1
 # chunk partial sums
 S_STRAIN, S_CONTACTS, S_DMAX2, S_SLIP, S_WCONTACTS, S_NORMAL, S_SLOTDAMP = range(7)
 N_S = 7
-SCR_V = abi.N_G + abi.N_O  # scratch row: g, out, 13 3-vectors, coefficients, history
-SCR_C = SCR_V + 13 * 3
+SCR_C = abi.N_G + abi.N_O  # scratch row: g, out, coefficients, history
 SCR_H = SCR_C + C_W1
 N_SCR = SCR_H + H_W1
 
@@ -90,37 +93,35 @@ def n_chunks(n):
     return min(NCHUNK, max(1, (n + 63) // 64))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _contact_slots(table, mi, mj, last, hist, k, g, cb, hb, out):
+@njit(inline="always", **HOT)
+def _contact_slots(table, mi, mj, last, hist, k, g, views, out):
     """One contact's slots: its material pair's coefficients into cb (when the pair differs
     from ``last``, the one loaded), its history row into hb, the slots, the history back.
-    Returns the pair now loaded."""
+    ``views`` are the chunk's scratch views (_slot_views). Returns the pair now loaded."""
+    cb, hb, cn, cd, ct, cr, cw, hn, hd, ht, hr, hw = views
     pair = mi * table.shape[1] + mj
     if pair != last:
         for col in range(C_W1):
             cb[col] = table[mi, mj, col]
     for col in range(H_W1):
         hb[col] = hist[k, col]
-    _evaluate(g, cb[C_N0:C_N1], cb[C_D0:C_D1], cb[C_T0:C_T1], cb[C_R0:C_R1], cb[C_W0:C_W1],
-              hb[H_N0:H_N1], hb[H_D0:H_D1], hb[H_T0:H_T1], hb[H_R0:H_R1], hb[H_W0:H_W1], out)
+    _evaluate(g, cn, cd, ct, cr, cw, hn, hd, ht, hr, hw, out)
     for col in range(H_W1):
         hist[k, col] = hb[col]
     return pair
 
 
-@njit(cache=True)
+@njit(inline="always", **HOT)
 def _slot_views(scr, c):
-    """The coefficient and history views into chunk c's scratch row."""
-    return scr[c, SCR_C:SCR_H], scr[c, SCR_H:N_SCR]
+    """The coefficient and history views into chunk c's scratch row, whole and per slot (made
+    once per chunk: a view per contact costs atomic reference-count updates)."""
+    cb = scr[c, SCR_C:SCR_H]
+    hb = scr[c, SCR_H:N_SCR]
+    return (cb, hb, cb[C_N0:C_N1], cb[C_D0:C_D1], cb[C_T0:C_T1], cb[C_R0:C_R1], cb[C_W0:C_W1],
+            hb[H_N0:H_N1], hb[H_D0:H_D1], hb[H_T0:H_T1], hb[H_R0:H_R1], hb[H_W0:H_W1])
 
 
-@njit(cache=True)
-def _vec(scr, c, k):
-    """The k-th 3-vector of chunk c's scratch row (a view: no allocation)."""
-    return scr[c, SCR_V + 3 * k:SCR_V + 3 * k + 3]
-
-
-@njit(cache=True, error_model="numpy")
+@njit(**HOT)
 def _evaluate(g, cn, cd, ct, cr, cw, hn, hd, ht, hr, hw, out):
     """The slots in the engine's order, for one contact: g geometry, c* each slot's packed
     coefficients and h* its history columns (views into the chunk's scratch row, made once
@@ -144,28 +145,10 @@ def _evaluate(g, cn, cd, ct, cr, cw, hn, hd, ht, hr, hw, out):
         twisting_kernel(g, cw, hw, out)
 
 
-@njit(cache=True, error_model="numpy")
-def _spin(omg, i, w):
-    """Particle i's angular velocity as a 3-vector into w (2D: about z)."""
-    if NR == 1:
-        w[0] = 0.0
-        w[1] = 0.0
-        w[2] = omg[i, 0]
-    else:
-        w[0] = omg[i, 0]
-        w[1] = omg[i, 1]
-        w[2] = omg[i, 2]
-
-
-@njit(cache=True, error_model="numpy")
-def _rot(a, v):
-    """Component a of the rotational part (0..NR-1) of a 3-vector v."""
-    return v[2] if NR == 1 else v[a]
-
-
-@njit(cache=True, error_model="numpy")
+@njit(**HOT)
 def _pair_chunk(c, nch, P, pairs, tab, f, iv, dt, chunk, scr):
-    """Pass 1 on chunk c of the pair list: each candidate's force on i into pairs.pf."""
+    """Pass 1 on chunk c of the pair list: each candidate's force on i into pairs.pf. A
+    contact's vectors stay in scalars (registers); only the ABI arrays g and out are memory."""
     pos = P.pos
     vel = P.vel
     omg = P.omg
@@ -189,18 +172,9 @@ def _pair_chunk(c, nch, P, pairs, tab, f, iv, dt, chunk, scr):
     npairs = iv[K.I_NPAIRS]
     t = f[K.F_T]
     g = scr[c, :abi.N_G]
-    out = scr[c, abi.N_G:SCR_V]
-    n = _vec(scr, c, 0)
-    dv = _vec(scr, c, 1)
-    wi = _vec(scr, c, 2)
-    wj = _vec(scr, c, 3)
-    fo = _vec(scr, c, 4)
-    q = _vec(scr, c, 5)
-    m = _vec(scr, c, 6)
-    t1 = _vec(scr, c, 7)
-    t2 = _vec(scr, c, 8)
-    cb, hb = _slot_views(scr, c)
-    last = -1  # material pair whose coefficients are in cb
+    out = scr[c, abi.N_G:SCR_C]
+    views = _slot_views(scr, c)
+    last = -1  # material pair whose coefficients are in the scratch row
     g[abi.G_DT] = dt
     g[abi.G_DIM] = DIM
     s_strain = 0.0
@@ -211,70 +185,104 @@ def _pair_chunk(c, nch, P, pairs, tab, f, iv, dt, chunk, scr):
     for k in range(c * npairs // nch, (c + 1) * npairs // nch):
         i = p_i[k]
         j = p_j[k]
-        d2 = 0.0
-        for a in range(DIM):
-            d = pos[i, a] - pos[j, a] - p_sh[k, a]
-            n[a] = d
-            d2 += d * d
+        dx = pos[i, 0] - pos[j, 0] - p_sh[k, 0]
+        dy = pos[i, 1] - pos[j, 1] - p_sh[k, 1]
+        dz = pos[i, 2] - pos[j, 2] - p_sh[k, 2] if DIM == 3 else 0.0
+        d2 = dx * dx + dy * dy + dz * dz
         mi = mat[i]
         mj = mat[j]
         rsum = rad[i] + rad[j]
         lim = rsum + rng[mi, mj]
         if d2 >= lim * lim or d2 == 0.0 or (SINK and (fix[i] | fix[j]) & K.FIX_REMOVED):
-            fill_row(p_pf, k, 0.0)
+            for col in range(NPF):  # a constant width: plain stores, no memset call
+                p_pf[k, col] = 0.0
             if p_act[k]:
                 p_act[k] = 0
                 set_row(p_hist, k, hist_init)
                 fill_row(p_cf, k, 0.0)
             continue
         dist = math.sqrt(d2)
-        for a in range(DIM):
-            n[a] /= dist
+        nx = dx / dist
+        ny = dy / dist
+        nz = dz / dist
         fresh = p_act[k] == 0
         if fresh:
             p_act[k] = 1
             p_t0[k] = t
         n_act += 1
-        contact_frame(DIM, n, p_t1, k, fresh, t1, t2)
+        ax, ay, az, bx, by, bz = _tangent_basis(DIM, nx, ny, nz, p_t1, k, fresh)
         delta = rsum - dist
         li = rad[i] - 0.5 * delta if LEVER_CONTACT_POINT else rad[i]
         lj = rad[j] - 0.5 * delta if LEVER_CONTACT_POINT else rad[j]
-        for a in range(DIM):
-            dv[a] = vel[i, a] - vel[j, a]
-        _spin(omg, i, wi)
-        _spin(omg, j, wj)
-        _kinematics(g, n, t1, t2, dv, wi, wj, li, lj)
+        vx = vel[i, 0] - vel[j, 0]
+        vy = vel[i, 1] - vel[j, 1]
+        vz = vel[i, 2] - vel[j, 2] if DIM == 3 else 0.0
+        if NR == 1:
+            wi = omg[i, 0]
+            wj = omg[j, 0]
+            _kinematics(g, nx, ny, nz, ax, ay, az, bx, by, bz, vx, vy, vz,
+                        0.0, 0.0, li * wi + lj * wj, 0.0, 0.0, wi - wj)
+        else:
+            _kinematics(g, nx, ny, nz, ax, ay, az, bx, by, bz, vx, vy, vz,
+                        li * omg[i, 0] + lj * omg[j, 0], li * omg[i, 1] + lj * omg[j, 1],
+                        li * omg[i, 2] + lj * omg[j, 2], omg[i, 0] - omg[j, 0],
+                        omg[i, 1] - omg[j, 1], omg[i, 2] - omg[j, 2])
         g[abi.G_DELTA] = delta
         g[abi.G_R_EFF] = rad[i] * rad[j] / rsum
         g[abi.G_M_EFF] = mass[i] * mass[j] / (mass[i] + mass[j])
         g[abi.G_FRESH] = 1.0 if fresh else 0.0
         g[abi.G_MU] = mu[mi, mj]
-        last = _contact_slots(coef, mi, mj, last, p_hist, k, g, cb, hb, out)
-        _assemble(out, n, t1, t2, fo, q, m)
-        for a in range(DIM):
-            p_pf[k, a] = fo[a]
-        for a in range(NR):
-            p_pf[k, PF_Q + a] = _rot(a, q)
-            p_pf[k, PF_M + a] = _rot(a, m)
+        last = _contact_slots(coef, mi, mj, last, p_hist, k, g, views, out)
+        fnt = out[abi.O_FN] + out[abi.O_FN_DAMP]
+        ft1 = out[abi.O_FT1]
+        ft2 = out[abi.O_FT2]
+        p_pf[k, 0] = fnt * nx + ft1 * ax + ft2 * bx
+        p_pf[k, 1] = fnt * ny + ft1 * ay + ft2 * by
+        if DIM == 3:
+            p_pf[k, 2] = fnt * nz + ft1 * az + ft2 * bz
+        if NR == 1:
+            p_pf[k, PF_Q] = ft1 * bz - ft2 * az
+        else:
+            p_pf[k, PF_Q] = ft1 * bx - ft2 * ax
+            p_pf[k, PF_Q + 1] = ft1 * by - ft2 * ay
+            p_pf[k, PF_Q + 2] = ft1 * bz - ft2 * az
+        if ROLLING or TWISTING:
+            mx, my, mz = _slot_torque(out, nx, ny, nz, ax, ay, az, bx, by, bz)
+            if NR == 1:
+                p_pf[k, PF_M] = mz
+            else:
+                p_pf[k, PF_M] = mx
+                p_pf[k, PF_M + 1] = my
+                p_pf[k, PF_M + 2] = mz
         p_pf[k, PF_HD] = 0.5 * delta
         s_strain += out[abi.O_U]
         s_slip += out[abi.O_W_SLIP]
         s_normal += out[abi.O_W_NORMAL]
         s_damp += out[abi.O_W_DAMP]
         if ENERGY:
-            cf = p_cf[k]
-            for a in range(3):
-                cf[K.CF_N + a] = n[a]
-                cf[K.CF_FD + a] = (out[abi.O_FN_DAMP] * n[a] + out[abi.O_FT_DAMP1] * t1[a]
-                                   + out[abi.O_FT_DAMP2] * t2[a])
-            cf[K.CF_LI] = li
-            cf[K.CF_LJ] = lj
+            _store_energy_terms(p_cf, k, out, nx, ny, nz, ax, ay, az, bx, by, bz, li, lj)
     chunk[c, S_STRAIN] = s_strain
     chunk[c, S_CONTACTS] = n_act
     chunk[c, S_SLIP] = s_slip
     chunk[c, S_NORMAL] = s_normal
     chunk[c, S_SLOTDAMP] = s_damp
 
+
+@njit(**HOT)
+def _store_energy_terms(cf, k, out, nx, ny, nz, ax, ay, az, bx, by, bz, li, lj):
+    """What the energy pass needs of contact k (row k of cf): the normal, the slots'
+    damping force on i (N) and the lever arms (m)."""
+    fd = out[abi.O_FN_DAMP]
+    f1 = out[abi.O_FT_DAMP1]
+    f2 = out[abi.O_FT_DAMP2]
+    cf[k, K.CF_N] = nx
+    cf[k, K.CF_N + 1] = ny
+    cf[k, K.CF_N + 2] = nz
+    cf[k, K.CF_FD] = fd * nx + f1 * ax + f2 * bx
+    cf[k, K.CF_FD + 1] = fd * ny + f1 * ay + f2 * by
+    cf[k, K.CF_FD + 2] = fd * nz + f1 * az + f2 * bz
+    cf[k, K.CF_LI] = li
+    cf[k, K.CF_LJ] = lj
 
 
 @njit(cache=True, parallel=PARALLEL)
@@ -285,7 +293,7 @@ def pair_pass(P, pairs, tab, f, iv, dt, chunk, scr):
     for c in prange(nch):
         _pair_chunk(c, nch, P, pairs, tab, f, iv, dt, chunk, scr)
 
-@njit(cache=True, error_model="numpy")
+@njit(**HOT)
 def particle_damping(fv, v, pdc):
     fd = 0.0
     if N_PDAMP > 0:
@@ -295,7 +303,7 @@ def particle_damping(fv, v, pdc):
     return fd
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**HOT)
 def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk, scr):
     """Pass 2 on chunk c of the particles: gather the pair forces, evaluate the wall
     contacts, integrate."""
@@ -338,19 +346,8 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
     t = f[K.F_T]
     fix_v = (K.FIX_VX, K.FIX_VY, K.FIX_VZ)
     g = scr[c, :abi.N_G]
-    out = scr[c, abi.N_G:SCR_V]
-    n = _vec(scr, c, 0)
-    dv = _vec(scr, c, 1)
-    wi = _vec(scr, c, 2)
-    w0 = _vec(scr, c, 3)
-    fo = _vec(scr, c, 4)
-    q = _vec(scr, c, 5)
-    m = _vec(scr, c, 6)
-    fi = _vec(scr, c, 7)
-    ti = _vec(scr, c, 8)
-    t1 = _vec(scr, c, 9)
-    t2 = _vec(scr, c, 10)
-    cb, hb = _slot_views(scr, c)
+    out = scr[c, abi.N_G:SCR_C]
+    views = _slot_views(scr, c)
     last = -1
     g[abi.G_DT] = dt
     g[abi.G_DIM] = DIM
@@ -365,30 +362,51 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
             fill_row(frc, i, 0.0)
             fill_row(trq, i, 0.0)
             continue
-        for a in range(DIM):
-            fi[a] = mass[i] * f[K.F_GX + a]
-        ti[0] = 0.0
-        ti[1] = 0.0
-        ti[2] = 0.0
+        fx = mass[i] * f[K.F_GX]
+        fy = mass[i] * f[K.F_GY]
+        fz = mass[i] * f[K.F_GZ] if DIM == 3 else 0.0
+        tx = 0.0
+        ty = 0.0
+        tz = 0.0
         ri = rad[i]
         # contacts where i is the second particle come first, in pair order
         for s in range(jstart[i], jstart[i + 1]):
             k = jlist[s]
             lev = ri - pf[k, PF_HD] if LEVER_CONTACT_POINT else ri
-            for a in range(DIM):
-                fi[a] -= pf[k, a]
-            for a in range(NR):
-                ti[a] -= lev * pf[k, PF_Q + a]
+            fx -= pf[k, 0]
+            fy -= pf[k, 1]
+            if DIM == 3:
+                fz -= pf[k, 2]
+            if NR == 1:
+                tz -= lev * pf[k, PF_Q]
                 if ROLLING or TWISTING:
-                    ti[a] -= pf[k, PF_M + a]
+                    tz -= pf[k, PF_M]
+            else:
+                tx -= lev * pf[k, PF_Q]
+                ty -= lev * pf[k, PF_Q + 1]
+                tz -= lev * pf[k, PF_Q + 2]
+                if ROLLING or TWISTING:
+                    tx -= pf[k, PF_M]
+                    ty -= pf[k, PF_M + 1]
+                    tz -= pf[k, PF_M + 2]
         for k in range(istart[i], istart[i + 1]):
             lev = ri - pf[k, PF_HD] if LEVER_CONTACT_POINT else ri
-            for a in range(DIM):
-                fi[a] += pf[k, a]
-            for a in range(NR):
-                ti[a] -= lev * pf[k, PF_Q + a]
+            fx += pf[k, 0]
+            fy += pf[k, 1]
+            if DIM == 3:
+                fz += pf[k, 2]
+            if NR == 1:
+                tz -= lev * pf[k, PF_Q]
                 if ROLLING or TWISTING:
-                    ti[a] += pf[k, PF_M + a]
+                    tz += pf[k, PF_M]
+            else:
+                tx -= lev * pf[k, PF_Q]
+                ty -= lev * pf[k, PF_Q + 1]
+                tz -= lev * pf[k, PF_Q + 2]
+                if ROLLING or TWISTING:
+                    tx += pf[k, PF_M]
+                    ty += pf[k, PF_M + 1]
+                    tz += pf[k, PF_M + 2]
         # -- ball-wall contacts of particle i
         mi = mat[i]
         pz = pos[i, 2] if DIM == 3 else 0.0
@@ -403,49 +421,74 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
                     set_row(q_hist, k, hist_init)
                     fill_row(q_cf, k, 0.0)
                 continue
-            n[0], n[1], n[2] = nx, ny, nz
             fresh = q_act[k] == 0
             if fresh:
                 q_act[k] = 1
                 q_t0[k] = t
             n_act += 1
-            contact_frame(DIM, n, q_t1, k, fresh, t1, t2)
+            ax, ay, az, bx, by, bz = _tangent_basis(DIM, nx, ny, nz, q_t1, k, fresh)
             delta = ri - dist
             li = ri - 0.5 * delta if LEVER_CONTACT_POINT else ri
-            for a in range(DIM):
-                dv[a] = vel[i, a] - wvel[w, a]
-            _spin(omg, i, wi)
-            _kinematics(g, n, t1, t2, dv, wi, w0, li, 0.0)
+            vx = vel[i, 0] - wvel[w, 0]
+            vy = vel[i, 1] - wvel[w, 1]
+            vz = vel[i, 2] - wvel[w, 2] if DIM == 3 else 0.0
+            if NR == 1:
+                wi = omg[i, 0]
+                _kinematics(g, nx, ny, nz, ax, ay, az, bx, by, bz, vx, vy, vz,
+                            0.0, 0.0, li * wi, 0.0, 0.0, wi)
+            else:
+                _kinematics(g, nx, ny, nz, ax, ay, az, bx, by, bz, vx, vy, vz,
+                            li * omg[i, 0], li * omg[i, 1], li * omg[i, 2],
+                            omg[i, 0], omg[i, 1], omg[i, 2])
             g[abi.G_DELTA] = delta
             g[abi.G_R_EFF] = ri
             g[abi.G_M_EFF] = mass[i]
             g[abi.G_FRESH] = 1.0 if fresh else 0.0
             g[abi.G_MU] = wmu[mi, mw]
-            last = _contact_slots(wcoef, mi, mw, last, q_hist, k, g, cb, hb, out)
-            _assemble(out, n, t1, t2, fo, q, m)
-            for a in range(DIM):
-                q_wf[k, a] = fo[a]
-                fi[a] += fo[a]
-            for a in range(NR):
-                ti[a] += -li * _rot(a, q) + _rot(a, m)
+            last = _contact_slots(wcoef, mi, mw, last, q_hist, k, g, views, out)
+            fnt = out[abi.O_FN] + out[abi.O_FN_DAMP]
+            ft1 = out[abi.O_FT1]
+            ft2 = out[abi.O_FT2]
+            wfx = fnt * nx + ft1 * ax + ft2 * bx
+            wfy = fnt * ny + ft1 * ay + ft2 * by
+            wfz = fnt * nz + ft1 * az + ft2 * bz
+            q_wf[k, 0] = wfx
+            q_wf[k, 1] = wfy
+            fx += wfx
+            fy += wfy
+            if DIM == 3:
+                q_wf[k, 2] = wfz
+                fz += wfz
+            mx, my, mz = 0.0, 0.0, 0.0
+            if ROLLING or TWISTING:
+                mx, my, mz = _slot_torque(out, nx, ny, nz, ax, ay, az, bx, by, bz)
+            if NR == 1:
+                tz += -li * (ft1 * bz - ft2 * az) + mz
+            else:
+                tx += -li * (ft1 * bx - ft2 * ax) + mx
+                ty += -li * (ft1 * by - ft2 * ay) + my
+                tz += -li * (ft1 * bz - ft2 * az) + mz
             s_strain += out[abi.O_U]
             s_slip += out[abi.O_W_SLIP]
             s_normal += out[abi.O_W_NORMAL]
             s_damp += out[abi.O_W_DAMP]
             if ENERGY:
-                cf = q_cf[k]
-                for a in range(3):
-                    cf[K.CF_N + a] = n[a]
-                    cf[K.CF_FD + a] = (out[abi.O_FN_DAMP] * n[a] + out[abi.O_FT_DAMP1] * t1[a]
-                                       + out[abi.O_FT_DAMP2] * t2[a])
-                    cf[K.CF_FTOT + a] = fo[a]
-                cf[K.CF_LI] = li
-        for a in range(DIM):
-            frc[i, a] = fi[a]
-        for a in range(NR):
-            trq[i, a] = ti[a]
+                _store_energy_terms(q_cf, k, out, nx, ny, nz, ax, ay, az, bx, by, bz, li, 0.0)
+                q_cf[k, K.CF_FTOT] = wfx
+                q_cf[k, K.CF_FTOT + 1] = wfy
+                q_cf[k, K.CF_FTOT + 2] = wfz
+        frc[i, 0] = fx
+        frc[i, 1] = fy
+        if DIM == 3:
+            frc[i, 2] = fz
+        if NR == 1:
+            trq[i, 0] = tz
+        else:
+            trq[i, 0] = tx
+            trq[i, 1] = ty
+            trq[i, 2] = tz
         # -- law of motion (leapfrog) with particle damping and velocity constraints
-        fx = fix[i]
+        fxi = fix[i]
         if ENERGY:
             for a in range(DIM):
                 vel_old[i, a] = vel[i, a]
@@ -453,16 +496,16 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
                 omg_old[i, a] = omg[i, a]
         for a in range(DIM):
             fd = 0.0
-            if not (fx & fix_v[a]):
-                fd = particle_damping(fi[a], vel[i, a], pdc)
-                vel[i, a] += (fi[a] + fd) / mass[i] * dt
+            if not (fxi & fix_v[a]):
+                fd = particle_damping(frc[i, a], vel[i, a], pdc)
+                vel[i, a] += (frc[i, a] + fd) / mass[i] * dt
             if ENERGY:
                 fdamp[i, a] = fd
         for a in range(NR):
             md = 0.0
-            if not (fx & K.FIX_SPIN):
-                md = particle_damping(ti[a], omg[i, a], pdc)
-                omg[i, a] += (ti[a] + md) / inertia[i] * dt
+            if not (fxi & K.FIX_SPIN):
+                md = particle_damping(trq[i, a], omg[i, a], pdc)
+                omg[i, a] += (trq[i, a] + md) / inertia[i] * dt
             if ENERGY:
                 fdamp[i, DIM + a] = md
         e2 = 0.0
@@ -482,7 +525,6 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
     chunk[c, S_SLOTDAMP] += s_damp
     chunk[c, S_WCONTACTS] = n_act
     chunk[c, S_DMAX2] = dmax2
-
 
 
 @njit(cache=True, parallel=PARALLEL)

@@ -1,6 +1,10 @@
 """The contact frame and the contact-level kinematics of the slot engine (njit, cached once
 per machine): the tangent basis (granflow.abi), the relative velocities written into the
 geometry array, and the assembly of the slots' outputs into a force and torques.
+
+Everything here works on scalars (returned as tuples) so that the fused cycle keeps a
+contact's vectors in registers; only the ABI arrays (g, out) live in memory. Vectors are
+3-vectors in both dimensions (2D: z components zero, spins about z only).
 """
 from __future__ import annotations
 
@@ -10,76 +14,59 @@ from numba import njit
 
 from granflow import abi
 
+HOT = {"cache": True, "error_model": "numpy", "_nrt": False}
 
-@njit(cache=True, error_model="numpy")
-def contact_frame(dim, n, t1s, k, fresh, t1, t2):
-    """The contact's tangent basis (t1, t2 = n x t1; written into t1 and t2) for the unit
-    normal n. 2D: t1 = (-n_y, n_x), t2 = z. 3D: the stored t1 (row k of t1s) projected onto the new
+
+@njit(**HOT)
+def tangent_basis(dim, nx, ny, nz, t1s, k, fresh):
+    """The contact's tangent basis (t1, t2 = n x t1) for the unit normal n, as six scalars.
+    2D: t1 = (-n_y, n_x, 0), t2 = z. 3D: the stored t1 (row k of t1s) projected onto the new
     tangent plane and renormalised (a fresh contact takes the axis least aligned with n),
     then stored again."""
     if dim == 2:
-        t1[0] = -n[1]
-        t1[1] = n[0]
-        t1[2] = 0.0
-        t2[0] = 0.0
-        t2[1] = 0.0
-        t2[2] = 1.0
-        return
+        return -ny, nx, 0.0, 0.0, 0.0, 1.0
     if fresh or (t1s[k, 0] == 0.0 and t1s[k, 1] == 0.0 and t1s[k, 2] == 0.0):
-        if abs(n[0]) < 0.9:
-            t1[0], t1[1], t1[2] = 1.0, 0.0, 0.0
+        if abs(nx) < 0.9:
+            ax, ay, az = 1.0, 0.0, 0.0
         else:
-            t1[0], t1[1], t1[2] = 0.0, 1.0, 0.0
+            ax, ay, az = 0.0, 1.0, 0.0
     else:
-        t1[0], t1[1], t1[2] = t1s[k, 0], t1s[k, 1], t1s[k, 2]
-    p = t1[0] * n[0] + t1[1] * n[1] + t1[2] * n[2]
-    t1[0] -= p * n[0]
-    t1[1] -= p * n[1]
-    t1[2] -= p * n[2]
-    m = math.sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2])
-    t1[0] /= m
-    t1[1] /= m
-    t1[2] /= m
-    t1s[k, 0], t1s[k, 1], t1s[k, 2] = t1[0], t1[1], t1[2]
-    t2[0] = n[1] * t1[2] - n[2] * t1[1]
-    t2[1] = n[2] * t1[0] - n[0] * t1[2]
-    t2[2] = n[0] * t1[1] - n[1] * t1[0]
+        ax, ay, az = t1s[k, 0], t1s[k, 1], t1s[k, 2]
+    p = ax * nx + ay * ny + az * nz
+    ax -= p * nx
+    ay -= p * ny
+    az -= p * nz
+    inv = 1.0 / math.sqrt(ax * ax + ay * ay + az * az)
+    ax *= inv
+    ay *= inv
+    az *= inv
+    t1s[k, 0] = ax
+    t1s[k, 1] = ay
+    t1s[k, 2] = az
+    return ax, ay, az, ny * az - nz * ay, nz * ax - nx * az, nx * ay - ny * ax
 
 
-@njit(cache=True, error_model="numpy")
-def kinematics(g, n, t1, t2, dv, wi, wj, li, lj):
-    """Write the relative velocities into g: dv = v_i - v_j (3), wi, wj the spins (3; 2D: z
-    only), li, lj the lever arms (m). The contact-point velocity of i relative to j is
-    dv - (li w_i + lj w_j) x n."""
-    sx = li * wi[0] + lj * wj[0]
-    sy = li * wi[1] + lj * wj[1]
-    sz = li * wi[2] + lj * wj[2]
-    cx = dv[0] - (sy * n[2] - sz * n[1])
-    cy = dv[1] - (sz * n[0] - sx * n[2])
-    cz = dv[2] - (sx * n[1] - sy * n[0])
-    vn = dv[0] * n[0] + dv[1] * n[1] + dv[2] * n[2]
-    g[abi.G_VN] = -vn
-    g[abi.G_VT1] = cx * t1[0] + cy * t1[1] + cz * t1[2]
-    g[abi.G_VT2] = cx * t2[0] + cy * t2[1] + cz * t2[2]
-    rx = wi[0] - wj[0]
-    ry = wi[1] - wj[1]
-    rz = wi[2] - wj[2]
-    g[abi.G_WR1] = rx * t1[0] + ry * t1[1] + rz * t1[2]
-    g[abi.G_WR2] = rx * t2[0] + ry * t2[1] + rz * t2[2]
-    g[abi.G_WN] = rx * n[0] + ry * n[1] + rz * n[2]
+@njit(**HOT)
+def kinematics(g, nx, ny, nz, ax, ay, az, bx, by, bz, vx, vy, vz, sx, sy, sz, rx, ry, rz):
+    """Write the relative velocities into g. n the normal, a = t1, b = t2; v = v_i - v_j
+    (m/s); s = l_i w_i + l_j w_j (lever arms times spins, m/s); r = w_i - w_j (rad/s). The
+    contact-point velocity of i relative to j is v - s x n."""
+    cx = vx - (sy * nz - sz * ny)
+    cy = vy - (sz * nx - sx * nz)
+    cz = vz - (sx * ny - sy * nx)
+    g[abi.G_VN] = -(vx * nx + vy * ny + vz * nz)
+    g[abi.G_VT1] = cx * ax + cy * ay + cz * az
+    g[abi.G_VT2] = cx * bx + cy * by + cz * bz
+    g[abi.G_WR1] = rx * ax + ry * ay + rz * az
+    g[abi.G_WR2] = rx * bx + ry * by + rz * bz
+    g[abi.G_WN] = rx * nx + ry * ny + rz * nz
 
 
-@njit(cache=True, error_model="numpy")
-def assemble(out, n, t1, t2, f, q, m):
-    """Force on i (f, 3), n x F_t (q, 3) and the slot torque on i (m, 3) from the slots'
-    outputs; returns the total normal force."""
-    fnt = out[abi.O_FN] + out[abi.O_FN_DAMP]
-    ft1 = out[abi.O_FT1]
-    ft2 = out[abi.O_FT2]
-    for a in range(3):
-        f[a] = fnt * n[a] + ft1 * t1[a] + ft2 * t2[a]
-        q[a] = ft1 * t2[a] - ft2 * t1[a]
-        m[a] = out[abi.O_MR1] * t1[a] + out[abi.O_MR2] * t2[a] + out[abi.O_MN] * n[a]
-    return fnt
-
-
+@njit(**HOT)
+def slot_torque(out, nx, ny, nz, ax, ay, az, bx, by, bz):
+    """The rolling and twisting slots' torque on i (N m) as three scalars."""
+    m1 = out[abi.O_MR1]
+    m2 = out[abi.O_MR2]
+    mn = out[abi.O_MN]
+    return (m1 * ax + m2 * bx + mn * nx, m1 * ay + m2 * by + mn * ny,
+            m1 * az + m2 * bz + mn * nz)
