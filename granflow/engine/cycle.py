@@ -74,6 +74,10 @@ PARALLEL = True
 # (about a dozen per contact once the slot kernels are inlined: 4x the pair pass's cost).
 HOT = {"cache": True, "error_model": "numpy", "_nrt": False}
 NCHUNK = 256
+# one thread: pass 1 adds each pair's force to both particles at once (no pf rows, no gather).
+# The pairs are sorted by (i, j) with i < j, so each particle receives its contributions in the
+# order the gather uses (pairs where it is second, then first): the same sums, bit for bit.
+DIRECT = not PARALLEL
 PF_Q = DIM                 # pairs.pf columns: force on i (0:DIM), n x F_t (PF_Q:PF_Q+NR),
 PF_M = DIM + NR            # slot torque on i (PF_M:PF_M+NR), half the overlap (PF_HD)
 PF_HD = DIM + 2 * NR
@@ -165,6 +169,8 @@ def _pair_chunk(c, nch, P, pairs, tab, f, iv, dt, chunk, scr):
     p_t1 = pairs.t1
     p_cf = pairs.cf
     p_pf = pairs.pf
+    frc = P.frc
+    trq = P.trq
     coef = tab.coef
     mu = tab.mu
     rng = tab.rng
@@ -194,8 +200,9 @@ def _pair_chunk(c, nch, P, pairs, tab, f, iv, dt, chunk, scr):
         rsum = rad[i] + rad[j]
         lim = rsum + rng[mi, mj]
         if d2 >= lim * lim or d2 == 0.0 or (SINK and (fix[i] | fix[j]) & K.FIX_REMOVED):
-            for col in range(NPF):  # a constant width: plain stores, no memset call
-                p_pf[k, col] = 0.0
+            if not DIRECT:
+                for col in range(NPF):  # a constant width: plain stores, no memset call
+                    p_pf[k, col] = 0.0
             if p_act[k]:
                 p_act[k] = 0
                 set_row(p_hist, k, hist_init)
@@ -236,25 +243,33 @@ def _pair_chunk(c, nch, P, pairs, tab, f, iv, dt, chunk, scr):
         fnt = out[abi.O_FN] + out[abi.O_FN_DAMP]
         ft1 = out[abi.O_FT1]
         ft2 = out[abi.O_FT2]
-        p_pf[k, 0] = fnt * nx + ft1 * ax + ft2 * bx
-        p_pf[k, 1] = fnt * ny + ft1 * ay + ft2 * by
-        if DIM == 3:
-            p_pf[k, 2] = fnt * nz + ft1 * az + ft2 * bz
-        if NR == 1:
-            p_pf[k, PF_Q] = ft1 * bz - ft2 * az
-        else:
-            p_pf[k, PF_Q] = ft1 * bx - ft2 * ax
-            p_pf[k, PF_Q + 1] = ft1 * by - ft2 * ay
-            p_pf[k, PF_Q + 2] = ft1 * bz - ft2 * az
+        fx = fnt * nx + ft1 * ax + ft2 * bx
+        fy = fnt * ny + ft1 * ay + ft2 * by
+        fz = fnt * nz + ft1 * az + ft2 * bz
+        qx = ft1 * bx - ft2 * ax
+        qy = ft1 * by - ft2 * ay
+        qz = ft1 * bz - ft2 * az
+        mx, my, mz = 0.0, 0.0, 0.0
         if ROLLING or TWISTING:
             mx, my, mz = _slot_torque(out, nx, ny, nz, ax, ay, az, bx, by, bz)
+        if DIRECT:
+            _add_pair_force(frc, trq, i, j, li, lj, fx, fy, fz, qx, qy, qz, mx, my, mz)
+        else:
+            p_pf[k, 0] = fx
+            p_pf[k, 1] = fy
+            if DIM == 3:
+                p_pf[k, 2] = fz
             if NR == 1:
+                p_pf[k, PF_Q] = qz
                 p_pf[k, PF_M] = mz
             else:
+                p_pf[k, PF_Q] = qx
+                p_pf[k, PF_Q + 1] = qy
+                p_pf[k, PF_Q + 2] = qz
                 p_pf[k, PF_M] = mx
                 p_pf[k, PF_M + 1] = my
                 p_pf[k, PF_M + 2] = mz
-        p_pf[k, PF_HD] = 0.5 * delta
+            p_pf[k, PF_HD] = 0.5 * delta
         s_strain += out[abi.O_U]
         s_slip += out[abi.O_W_SLIP]
         s_normal += out[abi.O_W_NORMAL]
@@ -266,6 +281,51 @@ def _pair_chunk(c, nch, P, pairs, tab, f, iv, dt, chunk, scr):
     chunk[c, S_SLIP] = s_slip
     chunk[c, S_NORMAL] = s_normal
     chunk[c, S_SLOTDAMP] = s_damp
+
+
+@njit(**HOT)
+def _add_pair_force(frc, trq, i, j, li, lj, fx, fy, fz, qx, qy, qz, mx, my, mz):
+    """One thread: pair (i, j)'s force f on i (-f on j), torques -l n x F_t and the slot
+    torque m on i (-m on j), in the operation order of the gather (bit-identical sums)."""
+    frc[i, 0] += fx
+    frc[i, 1] += fy
+    frc[j, 0] -= fx
+    frc[j, 1] -= fy
+    if DIM == 3:
+        frc[i, 2] += fz
+        frc[j, 2] -= fz
+    if NR == 1:
+        trq[i, 0] -= li * qz
+        trq[j, 0] -= lj * qz
+        if ROLLING or TWISTING:
+            trq[i, 0] += mz
+            trq[j, 0] -= mz
+    else:
+        trq[i, 0] -= li * qx
+        trq[i, 1] -= li * qy
+        trq[i, 2] -= li * qz
+        trq[j, 0] -= lj * qx
+        trq[j, 1] -= lj * qy
+        trq[j, 2] -= lj * qz
+        if ROLLING or TWISTING:
+            trq[i, 0] += mx
+            trq[i, 1] += my
+            trq[i, 2] += mz
+            trq[j, 0] -= mx
+            trq[j, 1] -= my
+            trq[j, 2] -= mz
+
+
+@njit(**HOT)
+def _body_forces(P, f):
+    """One thread, before pass 1: each particle's force is its weight, its torque zero."""
+    for i in range(P.pos.shape[0]):
+        P.frc[i, 0] = P.mass[i] * f[K.F_GX]
+        P.frc[i, 1] = P.mass[i] * f[K.F_GY]
+        if DIM == 3:
+            P.frc[i, 2] = P.mass[i] * f[K.F_GZ]
+        for a in range(NR):
+            P.trq[i, a] = 0.0
 
 
 @njit(**HOT)
@@ -290,6 +350,8 @@ def pair_pass(P, pairs, tab, f, iv, dt, chunk, scr):
     """Pass 1: every ball-ball candidate's force on i (chunks fixed by the pair count, so
     the result is the same for any thread count)."""
     nch = n_chunks(iv[K.I_NPAIRS])
+    if DIRECT:
+        _body_forces(P, f)
     for c in prange(nch):
         _pair_chunk(c, nch, P, pairs, tab, f, iv, dt, chunk, scr)
 
@@ -362,51 +424,60 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
             fill_row(frc, i, 0.0)
             fill_row(trq, i, 0.0)
             continue
-        fx = mass[i] * f[K.F_GX]
-        fy = mass[i] * f[K.F_GY]
-        fz = mass[i] * f[K.F_GZ] if DIM == 3 else 0.0
-        tx = 0.0
-        ty = 0.0
-        tz = 0.0
-        ri = rad[i]
-        # contacts where i is the second particle come first, in pair order
-        for s in range(jstart[i], jstart[i + 1]):
-            k = jlist[s]
-            lev = ri - pf[k, PF_HD] if LEVER_CONTACT_POINT else ri
-            fx -= pf[k, 0]
-            fy -= pf[k, 1]
-            if DIM == 3:
-                fz -= pf[k, 2]
-            if NR == 1:
-                tz -= lev * pf[k, PF_Q]
-                if ROLLING or TWISTING:
-                    tz -= pf[k, PF_M]
-            else:
-                tx -= lev * pf[k, PF_Q]
-                ty -= lev * pf[k, PF_Q + 1]
-                tz -= lev * pf[k, PF_Q + 2]
-                if ROLLING or TWISTING:
-                    tx -= pf[k, PF_M]
-                    ty -= pf[k, PF_M + 1]
-                    tz -= pf[k, PF_M + 2]
-        for k in range(istart[i], istart[i + 1]):
-            lev = ri - pf[k, PF_HD] if LEVER_CONTACT_POINT else ri
-            fx += pf[k, 0]
-            fy += pf[k, 1]
-            if DIM == 3:
-                fz += pf[k, 2]
-            if NR == 1:
-                tz -= lev * pf[k, PF_Q]
-                if ROLLING or TWISTING:
-                    tz += pf[k, PF_M]
-            else:
-                tx -= lev * pf[k, PF_Q]
-                ty -= lev * pf[k, PF_Q + 1]
-                tz -= lev * pf[k, PF_Q + 2]
-                if ROLLING or TWISTING:
-                    tx += pf[k, PF_M]
-                    ty += pf[k, PF_M + 1]
-                    tz += pf[k, PF_M + 2]
+        if DIRECT:  # pass 1 added the weight and the pair forces
+            fx = frc[i, 0]
+            fy = frc[i, 1]
+            fz = frc[i, 2] if DIM == 3 else 0.0
+            tx = trq[i, 0] if NR == 3 else 0.0
+            ty = trq[i, 1] if NR == 3 else 0.0
+            tz = trq[i, 2] if NR == 3 else trq[i, 0]
+            ri = rad[i]
+        else:
+            fx = mass[i] * f[K.F_GX]
+            fy = mass[i] * f[K.F_GY]
+            fz = mass[i] * f[K.F_GZ] if DIM == 3 else 0.0
+            tx = 0.0
+            ty = 0.0
+            tz = 0.0
+            ri = rad[i]
+            # contacts where i is the second particle come first, in pair order
+            for s in range(jstart[i], jstart[i + 1]):
+                k = jlist[s]
+                lev = ri - pf[k, PF_HD] if LEVER_CONTACT_POINT else ri
+                fx -= pf[k, 0]
+                fy -= pf[k, 1]
+                if DIM == 3:
+                    fz -= pf[k, 2]
+                if NR == 1:
+                    tz -= lev * pf[k, PF_Q]
+                    if ROLLING or TWISTING:
+                        tz -= pf[k, PF_M]
+                else:
+                    tx -= lev * pf[k, PF_Q]
+                    ty -= lev * pf[k, PF_Q + 1]
+                    tz -= lev * pf[k, PF_Q + 2]
+                    if ROLLING or TWISTING:
+                        tx -= pf[k, PF_M]
+                        ty -= pf[k, PF_M + 1]
+                        tz -= pf[k, PF_M + 2]
+            for k in range(istart[i], istart[i + 1]):
+                lev = ri - pf[k, PF_HD] if LEVER_CONTACT_POINT else ri
+                fx += pf[k, 0]
+                fy += pf[k, 1]
+                if DIM == 3:
+                    fz += pf[k, 2]
+                if NR == 1:
+                    tz -= lev * pf[k, PF_Q]
+                    if ROLLING or TWISTING:
+                        tz += pf[k, PF_M]
+                else:
+                    tx -= lev * pf[k, PF_Q]
+                    ty -= lev * pf[k, PF_Q + 1]
+                    tz -= lev * pf[k, PF_Q + 2]
+                    if ROLLING or TWISTING:
+                        tx += pf[k, PF_M]
+                        ty += pf[k, PF_M + 1]
+                        tz += pf[k, PF_M + 2]
         # -- ball-wall contacts of particle i
         mi = mat[i]
         pz = pos[i, 2] if DIM == 3 else 0.0

@@ -262,3 +262,22 @@ def test_neighbour_lists_match_brute_force_in_a_periodic_3d_box():
                   strict=True))
     assert want <= got  # every pair within the cutoff is a candidate
     assert want, "the test bed must have close pairs"
+
+
+@pytest.mark.slow  # compiles a serial and a parallel kernel (~1 min)
+def test_one_and_two_threads_give_bit_identical_runs():
+    """One thread adds each pair's force straight to both particles; more threads write pair
+    rows and gather them per particle. Same sums in the same order: identical bits."""
+    contact = {"normal": {"kind": "hooke"}, "tangential": {"kind": "linear_history"},
+               "rolling": {"kind": "epsd", "mu_r": 0.05},
+               "twisting": {"kind": "sds", "k_twist": 1e-3, "mu_twist": 0.1},
+               "lever_arm": "contact_point"}
+    states = []
+    for threads in (1, 2):
+        sim = SlotSimulation(_bed(steps=1500, extra={"threads": threads, "contact": contact}))
+        sim.run()
+        assert sim.selection.parallel == (threads > 1)
+        P = sim.state.P
+        states.append((P.pos.copy(), P.vel.copy(), P.omg.copy()))
+    for a, b in zip(*states, strict=True):
+        assert np.array_equal(a, b)
