@@ -405,6 +405,7 @@ def _build(registry: Registry) -> type[BaseModel]:
                     problems.append(f"wall group '{g}' has the name of wall '{g}', which is not "
                                     "in it; rename one")
             driven: dict[str, int] = {}
+            problems += driver_dimension_problems(self)
             for k, d in enumerate(self.wall_drivers):
                 try:
                     resolved = self.resolve_walls(d.walls)
@@ -550,9 +551,14 @@ def _slot_problems(cfg, registry: Registry) -> list[str]:
                             f"(defined: {', '.join(sorted(cfg.materials))})")
         elif cfg.materials[cfg.pack.material].density is None:
             problems.append(f"materials.{cfg.pack.material}.density: required, pack uses it")
-    if cfg.wall_drivers:
-        problems.append("wall_drivers: not available with `contact` slots yet (walls may have a "
-                        "constant velocity)")
+    for k, d in enumerate(cfg.wall_drivers):
+        cls = registry.get("wall_driver", d.kind)
+        if getattr(cls, "feedback", False):
+            problems.append(f"wall_drivers.{k}: '{d.kind}' reads force feedback, which the slot "
+                            "engine does not provide yet (use the whole-law engine in 2D)")
+    if len(cfg.wall_drivers) > MAX_SLOT_DRIVERS:
+        problems.append(f"wall_drivers: at most {MAX_SLOT_DRIVERS} drivers with `contact` slots "
+                        f"(got {len(cfg.wall_drivers)})")
     for k, d in enumerate(cfg.damping):
         cls = registry.get("damping", d.kind)
         if cls.scope != "particle":
@@ -564,8 +570,23 @@ def _slot_problems(cfg, registry: Registry) -> list[str]:
             cfg.resolve_walls(e.remove)
         except ValueError as exc:
             problems.append(f"events.{k}.remove: {exc}")
-    problems += _dimension_problems(cfg)
+    problems += _dimension_problems(cfg) + driver_dimension_problems(cfg)
     return problems
+
+
+def driver_dimension_problems(cfg) -> list[str]:
+    """Wall drivers given a z component in a 2D run."""
+    problems = []
+    for k, d in enumerate(cfg.wall_drivers):
+        for name in ("direction", "velocity"):
+            vec = getattr(d, name, None)
+            if cfg.dimension == 2 and vec is not None and len(vec) == 3 and vec[2]:
+                problems.append(f"wall_drivers.{k}.{name}: a z component in a 2D run "
+                                f"(got {list(vec)}); give two components")
+    return problems
+
+
+MAX_SLOT_DRIVERS = 4  # driver places in a fused cycle (granflow.engine.fuse)
 
 
 def _dimension_problems(cfg) -> list[str]:

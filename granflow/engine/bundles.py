@@ -11,7 +11,8 @@ pass), fdamp (N, D + R) particle-damping forces and moments.
 
 ``Walls``: kind (WALL_*), geo (nw, NGEO) the wall's geometry (see engine/walls.py), vel
 (nw, 3) m/s, vel_old, base (the constant velocity), mat, act (1 while present), t_remove (s),
-disp (distance moved since the last rebuild, m), frc (nw, 3) the particles' force on it (N).
+disp (distance moved since the last rebuild, m), frc (nw, 3) the particles' force on it (N),
+drv the place of its driver in the fused cycle (-1: none), drow its row of Tables.drvc.
 
 ``Pairs`` (ball-ball candidates, sorted by (i, j)): i, j, sh (cap, D) the periodic shift of j,
 act, hist (cap, width) the sub-models' history, t0 creation time, t1 (cap, 3) the contact's
@@ -23,7 +24,8 @@ half the overlap (for the contact-point lever arm).
 
 ``Index``: the per-particle CSR index of the pair lists and the linked cells.
 ``Tables``: per material pair coefficients of all slots (coef, wcoef), friction (mu, wmu),
-interaction ranges (rng, wrng), particle-damping and driver coefficients, fresh history row.
+interaction ranges (rng, wrng), particle-damping coefficients, fresh history row, and the
+wall drivers' packed parameters (drvc, a row per config entry).
 ``Scalars``: f (float64 scalars, F_*), i (int64 scalars, I_*), and the energy accumulators.
 """
 from __future__ import annotations
@@ -32,9 +34,9 @@ from collections import namedtuple
 
 Particles = namedtuple("Particles", "pos vel omg frc trq rad mass inertia mat fix pos_ref "
                        "vel_old omg_old fdamp")
-Walls = namedtuple("Walls", "kind geo vel vel_old base mat act t_remove disp frc")
+Walls = namedtuple("Walls", "kind geo vel vel_old base mat act t_remove disp frc drv drow")
 Pairs = namedtuple("Pairs", "i j sh act hist t0 t1 cf pf")
 WallPairs = namedtuple("WallPairs", "i w act hist t0 t1 cf wf")
 Index = namedtuple("Index", "istart jstart jlist wstart cell_head cell_next")
-Tables = namedtuple("Tables", "coef wcoef mu wmu rng wrng pdc hist_init")
+Tables = namedtuple("Tables", "coef wcoef mu wmu rng wrng pdc hist_init drvc")
 Scalars = namedtuple("Scalars", "f i en_acc en_last en_state")

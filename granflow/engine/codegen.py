@@ -78,7 +78,8 @@ def render(sel: Selection) -> str:
     for k, d in enumerate(sel.wall_drivers):
         imports.append(_import_line(d.velocity, f"driver_{k}"))
         args = "t, drvc[row], fb" if getattr(d, "feedback", False) else "t, drvc[row]"
-        drivers.append(f"if kind == {k}:\n    vx, vy = driver_{k}({args})")
+        # a driver returns (vx, vy) or (vx, vy, vz); this 2D engine takes the first two
+        drivers.append(f"if kind == {k}:\n    v = driver_{k}({args})\n    vx = v[0]\n    vy = v[1]")
     indent = "    "
     def block(lines):
         return textwrap.indent("\n".join(lines) or "pass", indent)
@@ -146,7 +147,7 @@ def sanitise_engine_cache() -> None:
     from granflow.engine import energy, frame, neighbours, step, verlet, walls
 
     cached = (neighbours.rebuild, neighbours.build_csr, energy.energy_pass, verlet.rebuild,
-              step.energy_pass, step.move_walls, step.remove_walls, walls.wall_normal,
+              step.energy_pass, step.remove_walls, walls.wall_normal,
               walls.translate, frame.tangent_basis, frame.kinematics, frame.slot_torque)
     stamp = Path(cached[0]._cache.cache_path) / "granflow-engine-sources.sha256"
     if stamp.exists() and stamp.read_text() == digest:

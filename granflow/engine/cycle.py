@@ -31,8 +31,9 @@ from granflow.engine.frame import kinematics as _kinematics
 from granflow.engine.frame import slot_torque as _slot_torque
 from granflow.engine.frame import tangent_basis as _tangent_basis
 from granflow.engine.rows import fill_2d, fill_row, set_row
-from granflow.engine.step import energy_pass, move_walls, remove_walls
+from granflow.engine.step import energy_pass, remove_walls
 from granflow.engine.verlet import rebuild as _rebuild
+from granflow.engine.walls import translate as _translate
 from granflow.engine.walls import wall_normal as _wall_normal
 
 # isort: off
@@ -42,6 +43,10 @@ from granflow.engine.slot_none import kernel as rolling_kernel
 from granflow.engine.slot_none import kernel as twisting_kernel
 from granflow.engine.slot_none import particle_damping as pdamp_0
 from granflow.engine.slot_none import particle_damping as pdamp_1
+from granflow.engine.slot_none import driver as driver_0
+from granflow.engine.slot_none import driver as driver_1
+from granflow.engine.slot_none import driver as driver_2
+from granflow.engine.slot_none import driver as driver_3
 from granflow_plugins.normal.hooke import kernel as normal_kernel
 from granflow_plugins.tangential.linear_history import kernel as tangential_kernel
 
@@ -63,6 +68,7 @@ LEVER_CONTACT_POINT = False  # torque lever R - delta/2 (LAMMPS); False: R (PFC)
 SINK = False                # particles below F_SINK (last axis) are removed
 WALL_EVENTS = False         # walls are removed at their t_remove
 N_PDAMP = 0                 # particle-damping schemes (pdamp_0, pdamp_1)
+N_DRIVERS = 0               # wall-driver kinds (driver_0 .. driver_3)
 C_N0, C_N1, C_D0, C_D1, C_T0, C_T1, C_R0, C_R1, C_W0, C_W1 = 0, 1, 1, 1, 1, 4, 4, 4, 4, 4
 H_N0, H_N1, H_D0, H_D1, H_T0, H_T1, H_R0, H_R1, H_W0, H_W1 = 0, 0, 0, 0, 0, 2, 2, 2, 2, 2
 PARALLEL = True
@@ -606,6 +612,64 @@ def particle_pass(P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk, scr):
         _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk, scr)
 
 @njit(cache=True, error_model="numpy")
+def _z(v):
+    """The z component of a driver's velocity: (vx, vy) moves in the x-y plane."""
+    return 0.0 if len(v) == 2 else v[-1]
+
+
+@njit(cache=True, error_model="numpy")
+def driver_velocity(kind, c, t):
+    """Driver place ``kind``'s velocity (m/s) at time t (s) for its packed parameters c."""
+    if N_DRIVERS > 0 and kind == 0:
+        u = driver_0(t, c)
+        return u[0], u[1], _z(u)
+    if N_DRIVERS > 1 and kind == 1:
+        u = driver_1(t, c)
+        return u[0], u[1], _z(u)
+    if N_DRIVERS > 2 and kind == 2:
+        u = driver_2(t, c)
+        return u[0], u[1], _z(u)
+    if N_DRIVERS > 3 and kind == 3:
+        u = driver_3(t, c)
+        return u[0], u[1], _z(u)
+    return 0.0, 0.0, 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def move_walls(W, wpairs, tab, iv, t, dt):
+    """Sum the particles' forces on each wall (pair order: deterministic), then move the walls
+    with their velocity at t + dt/2 (constant part plus driver); returns the largest wall
+    displacement since the last rebuild (m)."""
+    nw = W.kind.shape[0]
+    fill_2d(W.frc, 0.0)
+    for k in range(iv[K.I_NWPAIRS]):
+        if wpairs.act[k]:
+            w = wpairs.w[k]
+            for a in range(3):
+                W.frc[w, a] -= wpairs.wf[k, a]
+    t_half = t + 0.5 * dt
+    wmax = 0.0
+    for w in range(nw):
+        vx, vy, vz = W.base[w, 0], W.base[w, 1], W.base[w, 2]
+        if N_DRIVERS > 0 and W.drv[w] >= 0:
+            ux, uy, uz = driver_velocity(W.drv[w], tab.drvc[W.drow[w]], t_half)
+            vx += ux
+            vy += uy
+            vz += uz if DIM == 3 else 0.0
+        for a in range(3):
+            W.vel_old[w, a] = W.vel[w, a]
+        W.vel[w, 0] = vx
+        W.vel[w, 1] = vy
+        W.vel[w, 2] = vz
+        moved = vx * vx + vy * vy + vz * vz
+        if moved > 0.0:
+            _translate(W.kind[w], W.geo[w], vx * dt, vy * dt, vz * dt)
+            W.disp[w] += math.sqrt(moved) * dt
+        wmax = max(wmax, W.disp[w])
+    return wmax
+
+
+@njit(cache=True, error_model="numpy")
 def run_chunk(n_steps, P, W, pairs, spairs, wpairs, swpairs, idx, tab, pdc, S):
     """Advance n_steps; stops early (S.i[I_STATUS] != 0) when a buffer needs attention."""
     f = S.f
@@ -646,7 +710,7 @@ def run_chunk(n_steps, P, W, pairs, spairs, wpairs, swpairs, idx, tab, pdc, S):
         f[K.F_STRAIN] = strain
         iv[K.I_NCONTACTS] = int(n_c)
         iv[K.I_NWCONTACTS] = int(n_w)
-        wmax = move_walls(W, wpairs, iv, dt)
+        wmax = move_walls(W, wpairs, tab, iv, t, dt)
         if ENERGY:
             energy_pass(P, W, pairs, wpairs, S, dt)
             S.en_acc[K.E_SLIP] += slip

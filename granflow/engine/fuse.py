@@ -22,6 +22,7 @@ from granflow.engine.codegen import _package_sources, import_generated, sanitise
 BEGIN = "# >>> selection"
 END = "# <<< selection"
 _NONE = "granflow.engine.slot_none"
+MAX_DRIVERS = 4  # wall-driver kinds in one fused cycle (config: MAX_SLOT_DRIVERS)
 
 
 @dataclass(frozen=True)
@@ -31,6 +32,7 @@ class SlotSelection:
     dim: int
     submodels: dict = field(default_factory=dict)  # slot -> SubModel class (composites repeat)
     particle_dampings: tuple = ()                   # legacy particle-scope DampingScheme classes
+    wall_drivers: tuple = ()                        # WallDriver classes (places 0..MAX_DRIVERS-1)
     energy: bool = False
     need_a: bool = False
     normal_sets_fncrit: bool = False
@@ -45,6 +47,7 @@ class SlotSelection:
     def describe(self) -> str:
         parts = [f"{s}.{self.submodels[s].name}" for s in SLOTS if s in self.submodels]
         parts += [f"particle_damping.{d.name}" for d in self.particle_dampings]
+        parts += [f"wall_driver.{d.name}" for d in self.wall_drivers]
         flags = [n for n, on in (("energy", self.energy), ("sink", self.sink),
                                  ("wall events", self.wall_events),
                                  ("contact-point lever", self.lever_contact_point)) if on]
@@ -74,6 +77,14 @@ def selection_block(sel: SlotSelection) -> str:
             lines.append(f"from {_module_of(fn)} import {fn.__name__} as pdamp_{k}")
         else:
             lines.append(f"from {_NONE} import particle_damping as pdamp_{k}")
+    if len(sel.wall_drivers) > MAX_DRIVERS:
+        raise ValueError(f"at most {MAX_DRIVERS} wall-driver kinds can be combined")
+    for k in range(MAX_DRIVERS):
+        if k < len(sel.wall_drivers):
+            fn = sel.wall_drivers[k].velocity
+            lines.append(f"from {_module_of(fn)} import {fn.__name__} as driver_{k}")
+        else:
+            lines.append(f"from {_NONE} import driver as driver_{k}")
     nr = 1 if sel.dim == 2 else 3
     flags = {
         "DIM": sel.dim, "NR": nr, "ENERGY": sel.energy,
@@ -81,7 +92,8 @@ def selection_block(sel: SlotSelection) -> str:
         "NEED_A": sel.need_a, "NORMAL_SETS_FNCRIT": sel.normal_sets_fncrit,
         "FNCRIT_TOTAL": sel.fncrit_total, "LEVER_CONTACT_POINT": sel.lever_contact_point,
         "SINK": sel.sink, "WALL_EVENTS": sel.wall_events,
-        "N_PDAMP": len(sel.particle_dampings), "PARALLEL": sel.parallel,
+        "N_PDAMP": len(sel.particle_dampings), "N_DRIVERS": len(sel.wall_drivers),
+        "PARALLEL": sel.parallel,
     }
     # the slot kernels are re-jitted with numba's IR inlining, so each call vanishes into
     # _evaluate (a plain call costs ~80 ns per contact: argument marshalling of four arrays)
@@ -112,7 +124,7 @@ def _key(sel: SlotSelection, source: str) -> str:
     files = [p for d in ("engine", "laws") for p in sorted((gf / d).rglob("*.py"))]
     files.append(gf / "abi.py")
     modules = {c.__module__ for c in sel.submodels.values()}
-    modules.update(c.__module__ for c in sel.particle_dampings)
+    modules.update(c.__module__ for c in sel.particle_dampings + sel.wall_drivers)
     for m in sorted(modules):
         files += _package_sources(m)
     for p in sorted(set(files)):

@@ -13,3 +13,8 @@ def kernel(g, c, h, out):
 @njit
 def particle_damping(f, v, c):
     return 0.0
+
+
+@njit
+def driver(t, c):
+    return 0.0, 0.0, 0.0

@@ -103,6 +103,11 @@ class SlotSimulation:
                 rows.append((w, kind, g))
                 self.wall_ids.append(w.id)
         self._build_slot_layout()
+        self.driver_classes: list[type] = []
+        for d in cfg.wall_drivers:
+            c = reg.get("wall_driver", d.kind)
+            if c not in self.driver_classes:
+                self.driver_classes.append(c)
         energy = "energy" in needs
         wall_events = any(w.remove_at is not None for w in walls) or bool(cfg.events)
         provides = set().union(*[c.provides for c in self.submodels.values()])
@@ -110,6 +115,7 @@ class SlotSimulation:
         self.selection = fuse.SlotSelection(
             dim=dim, submodels=dict(self.submodels),
             particle_dampings=tuple(c for c, _ in self.particle_dampings), energy=energy,
+            wall_drivers=tuple(self.driver_classes),
             need_a=("contact_radius" in requires or "twisting" in self.submodels)
             and "contact_radius" not in provides,
             normal_sets_fncrit="fn_crit" in self.submodels["normal"].provides,
@@ -234,6 +240,26 @@ class SlotSimulation:
             W.mat[k] = index[w.material]
             t_rm = w.remove_at if w.remove_at is not None else math.inf
             W.t_remove[k] = min(t_rm, removed_at.get(w.id, math.inf))
+        self._build_drivers()
+
+    def _build_drivers(self) -> None:
+        """Each driven wall's driver place and parameter row (a row per config entry; all the
+        rows of one wall id, e.g. a mesh's triangles, move together)."""
+        cfg, st = self.cfg, self.state
+        packed = []
+        for row, d in enumerate(cfg.wall_drivers):
+            cls = self.registry.get("wall_driver", d.kind)
+            packed.append(np.asarray(cls.pack(d), float))
+            for wid in cfg.resolve_walls(d.walls):
+                for k, own in enumerate(self.wall_ids):
+                    if own == wid:
+                        st.W.drv[k] = self.driver_classes.index(cls)
+                        st.W.drow[k] = row
+        if packed:
+            drvc = np.zeros((len(packed), max(len(c) for c in packed)))
+            for row, c in enumerate(packed):
+                drvc[row, :len(c)] = c
+            st.tab = st.tab._replace(drvc=drvc)
 
     def _build_tables(self) -> None:
         st = self.state

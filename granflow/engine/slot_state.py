@@ -52,7 +52,8 @@ class SlotState:
         self.W = Walls(kind=np.zeros(nw, np.int64), geo=np.zeros((nw, N_GEO)),
                        vel=np.zeros((nw, 3)), vel_old=np.zeros((nw, 3)), base=np.zeros((nw, 3)),
                        mat=np.zeros(nw, np.int64), act=np.ones(nw, np.int64),
-                       t_remove=np.full(nw, np.inf), disp=np.zeros(nw), frc=np.zeros((nw, 3)))
+                       t_remove=np.full(nw, np.inf), disp=np.zeros(nw), frc=np.zeros((nw, 3)),
+                       drv=np.full(nw, -1, np.int64), drow=np.zeros(nw, np.int64))
         cap = max(64, (7 if dim == 3 else 3) * n)
         self.pairs = _pairs(cap, dim, width, self.n_cf[0], self.npf)
         self.spairs = _pairs(cap, dim, width, self.n_cf[0], self.npf)
@@ -67,7 +68,8 @@ class SlotState:
                           wcoef=np.zeros((n_mat, n_mat, coef_width)),
                           mu=np.zeros((n_mat, n_mat)), wmu=np.zeros((n_mat, n_mat)),
                           rng=np.zeros((n_mat, n_mat)), wrng=np.zeros((n_mat, n_mat)),
-                          pdc=np.zeros((1, 1)), hist_init=np.zeros(width))
+                          pdc=np.zeros((1, 1)), hist_init=np.zeros(width),
+                          drvc=np.zeros((1, 1)))
         self.pdc = np.zeros((2, max(1, n_pdamp_cols)))
         self.S = Scalars(f=np.zeros(N_F), i=np.zeros(N_I, np.int64), en_acc=np.zeros(N_E),
                          en_last=np.zeros(N_E), en_state=np.zeros(N_ES))

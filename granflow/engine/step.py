@@ -4,14 +4,11 @@ cycle calls them). D and R come from the arrays' shapes.
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
 from granflow.engine import constants as K
-from granflow.engine.rows import fill_2d, fill_row, set_row
-from granflow.engine.walls import translate
+from granflow.engine.rows import fill_row, set_row
 
 
 @njit(cache=True, error_model="numpy")
@@ -110,30 +107,3 @@ def remove_walls(W, wpairs, tab, t, iv):
                     wpairs.act[k] = 0
                     set_row(wpairs.hist, k, tab.hist_init)
                     fill_row(wpairs.cf, k, 0.0)
-
-
-@njit(cache=True, error_model="numpy")
-def move_walls(W, wpairs, iv, dt):
-    """Sum the particles' forces on each wall (pair order: deterministic), then move the walls
-    with their velocity at t + dt/2; returns the largest wall displacement since the rebuild."""
-    nw = W.kind.shape[0]
-    fill_2d(W.frc, 0.0)
-    for k in range(iv[K.I_NWPAIRS]):
-        if wpairs.act[k]:
-            w = wpairs.w[k]
-            for a in range(3):
-                W.frc[w, a] -= wpairs.wf[k, a]
-    wmax = 0.0
-    for w in range(nw):
-        moved = 0.0
-        for a in range(3):
-            W.vel_old[w, a] = W.vel[w, a]
-            W.vel[w, a] = W.base[w, a]
-            moved += W.vel[w, a] * W.vel[w, a]
-        if moved > 0.0:
-            translate(W.kind[w], W.geo[w], W.vel[w, 0] * dt, W.vel[w, 1] * dt, W.vel[w, 2] * dt)
-            W.disp[w] += math.sqrt(moved) * dt
-        wmax = max(wmax, W.disp[w])
-    return wmax
-
-

@@ -179,7 +179,9 @@ class DampingScheme(Conformance):
 
 
 class WallDriver(Conformance):
-    """Prescribed wall motion: ``velocity(t, c) -> (vx, vy)`` (m/s) at time t (s).
+    """Prescribed wall motion: ``velocity(t, c) -> (vx, vy)`` or ``(vx, vy, vz)`` (m/s) at time
+    t (s). A 2D run takes the first two components; in 3D a 2-tuple moves the wall in the x-y
+    plane. ``displacement`` (optional) returns as many components as ``velocity``.
 
     ``Params`` must have a ``walls`` field: the wall ids or wall groups the driver moves (all
     their segments move together). A driver with ``feedback = True`` (e.g. a servo holding a

@@ -21,7 +21,9 @@ SIGNATURES = {
     ("damping", "damp"): ("f", "v", "c[:]"),
     ("wall_driver", "velocity"): ("t", "c[:]"),
 }
-RETURNS = {"normal_force": 5, "tangential_force": 4, "dashpot": 2, "damp": 1, "velocity": 2}
+# how many floats each njit function returns (a wall driver's velocity: 2 (x-y plane) or 3)
+RETURNS = {"normal_force": (5,), "tangential_force": (4,), "dashpot": (2,), "damp": (1,),
+           "velocity": (2, 3)}
 
 
 def _contract(target):
@@ -277,11 +279,12 @@ def _compiles(target):
                             f"'{name}' is compiled in object mode; use @njit")
         n = RETURNS[name]
         vals = out if isinstance(out, tuple) else (out,)
-        if len(vals) != n or not all(isinstance(v, (float, int, np.floating, np.integer))
-                                     for v in vals):
+        if len(vals) not in n or not all(isinstance(v, (float, int, np.floating, np.integer))
+                                         for v in vals):
+            count = " or ".join(map(str, n))
             raise LawBroken("njit functions return what the engine expects",
-                            f"'{name}' must return {n} float{'s' if n > 1 else ''}, returned "
-                            f"{out!r}")
+                            f"'{name}' must return {count} float{'s' if n != (1,) else ''}, "
+                            f"returned {out!r}")
         sig = fn.nopython_signatures[-1]
         if "float64" not in str(sig.return_type):
             notes.append(f"{name} returns {sig.return_type}; the engine expects float64")

@@ -57,7 +57,7 @@ def w1_finite(target):
         T = _horizon(target.cls.velocity_jumps(p))
         for t in np.concatenate([np.linspace(0.0, T, 2001), [10 * T, 1e4]]):
             out = v(t)
-            if out.shape != (2,) or not np.all(np.isfinite(out)):
+            if out.shape not in ((2,), (3,)) or not np.all(np.isfinite(out)):
                 raise LawBroken("the prescribed velocity is finite", f"velocity({t:.6g}) = {out}",
                                 {"t": float(t), "params": p.model_dump(mode="json")})
 
@@ -117,8 +117,8 @@ def w3_formula(target):
         jumps = sorted(t for t in (cls.velocity_jumps(p) or ()) if math.isfinite(t))
         T = _horizon(jumps)
         edges = sorted({0.0, T, *[t for t in jumps if 0 < t < T]})
-        x = np.zeros(2)
         x0 = np.array(cls.displacement(p, 0.0))
+        x = np.zeros(len(v(0.0)))
         vmax = 1e-300
         for a, b in zip(edges[:-1], edges[1:], strict=True):
             ts = np.linspace(a, b, 2001)
@@ -165,7 +165,7 @@ def w4_run(target):
         while sim.step < n_total:
             sim.advance(chunk)
             got = sim.state.wa[seg] - a0
-            want = np.array(cls.displacement(p, sim.time)) - x0
+            want = (np.array(cls.displacement(p, sim.time)) - x0)[:2]  # a 2D run
             tol = 1e-6 * vmax * T + 2 * jump_sizes * sim.dt + 1e-12
             if np.abs(got - want).max() > tol:
                 raise LawBroken("a driven wall follows the declared displacement",

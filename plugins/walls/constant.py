@@ -1,4 +1,4 @@
-"""Constant wall velocity between start and stop: v(t) = (vx, vy) for start <= t < stop."""
+"""Constant wall velocity between start and stop: v(t) = (vx, vy[, vz]) for start <= t < stop."""
 from __future__ import annotations
 
 import math
@@ -11,13 +11,14 @@ from pydantic import Field, model_validator
 
 from granflow.plugin_api import PluginParams, WallDriver
 
-VX, VY, START, STOP = range(4)
+VX, VY, START, STOP, VZ = range(5)
 
 
 class ConstantParams(PluginParams):
     kind: Literal["constant"] = "constant"
     walls: list[str] = Field(min_length=1, description="wall ids or wall groups moved (together)")
-    velocity: tuple[float, float] = Field(description="wall velocity", json_schema_extra={"unit": "m/s"})
+    velocity: tuple[float, float] | tuple[float, float, float] = Field(
+        description="wall velocity (2 components: in the x-y plane)", json_schema_extra={"unit": "m/s"})
     start: float = Field(0.0, ge=0, description="time the motion starts", json_schema_extra={"unit": "s"})
     stop: float | None = Field(None, gt=0, description="time it stops (none: never)",
                                json_schema_extra={"unit": "s"})
@@ -32,8 +33,8 @@ class ConstantParams(PluginParams):
 @njit
 def velocity(t, c):
     if t < c[START] or t >= c[STOP]:
-        return 0.0, 0.0
-    return c[VX], c[VY]
+        return 0.0, 0.0, 0.0
+    return c[VX], c[VY], c[VZ]
 
 
 class ConstantVelocity(WallDriver):
@@ -50,7 +51,8 @@ class ConstantVelocity(WallDriver):
     def displacement(cls, p: ConstantParams, t: float):
         stop = math.inf if p.stop is None else p.stop
         s = min(max(t, p.start), stop) - p.start
-        return p.velocity[0] * s, p.velocity[1] * s
+        v = _v3(p)
+        return v[0] * s, v[1] * s, v[2] * s
 
     @classmethod
     def velocity_jumps(cls, p: ConstantParams):
@@ -58,5 +60,9 @@ class ConstantVelocity(WallDriver):
 
     @classmethod
     def pack(cls, p: ConstantParams):
-        return np.array([p.velocity[0], p.velocity[1], p.start,
-                         math.inf if p.stop is None else p.stop])
+        v = _v3(p)
+        return np.array([v[0], v[1], p.start, math.inf if p.stop is None else p.stop, v[2]])
+
+
+def _v3(p: ConstantParams) -> tuple[float, float, float]:
+    return tuple(p.velocity) + (0.0,) * (3 - len(p.velocity))

@@ -22,7 +22,7 @@ from pydantic import Field
 
 from granflow.plugin_api import WallDriver
 
-V_PEAK, OMEGA, PHASE, START, STOP, DX, DY, T_ON, T_OFF, RESTART = range(10)
+V_PEAK, OMEGA, PHASE, START, STOP, DX, DY, T_ON, T_OFF, RESTART, DZ = range(11)
 MAX_DECLARED_EDGES = 400  # on/off edges listed by velocity_jumps (the conformance suite)
 
 
@@ -40,15 +40,15 @@ class PulsedParams(SinusoidalParams):
 @njit
 def velocity(t, c):
     if t < c[START] or t >= c[STOP]:
-        return 0.0, 0.0
+        return 0.0, 0.0, 0.0
     s = t - c[START]
     cycle = c[T_ON] + c[T_OFF]
     u = s - math.floor(s / cycle) * cycle
     if u >= c[T_ON]:
-        return 0.0, 0.0
+        return 0.0, 0.0, 0.0
     tau = u if c[RESTART] > 0.0 else s
     v = c[V_PEAK] * math.cos(c[OMEGA] * tau + c[PHASE])
-    return v * c[DX], v * c[DY]
+    return v * c[DX], v * c[DY], v * c[DZ]
 
 
 class Pulsed(WallDriver):
@@ -85,8 +85,8 @@ class Pulsed(WallDriver):
         for a, b in cls._windows(p, t):
             origin = a if p.phase_rule == "restart" else p.start
             x += v / w * (math.sin(w * (b - origin) + p.phase) - math.sin(w * (a - origin) + p.phase))
-        dx, dy = unit_direction(p)
-        return x * dx, x * dy
+        dx, dy, dz = unit_direction(p)
+        return x * dx, x * dy, x * dz
 
     @classmethod
     def velocity_jumps(cls, p: PulsedParams):
@@ -102,7 +102,7 @@ class Pulsed(WallDriver):
 
     @classmethod
     def pack(cls, p: PulsedParams):
-        dx, dy = unit_direction(p)
+        dx, dy, dz = unit_direction(p)
         return np.array([p.peak_velocity, p.omega, p.phase, p.start,
                          math.inf if p.stop is None else p.stop, dx, dy, p.t_on, p.t_off,
-                         1.0 if p.phase_rule == "restart" else 0.0])
+                         1.0 if p.phase_rule == "restart" else 0.0, dz])

@@ -86,6 +86,6 @@ class Servo(WallDriver):
 
     @classmethod
     def pack(cls, p: ServoParams):
-        dx, dy = unit_direction(p)
+        dx, dy, _ = unit_direction(p)
         return np.array([p.stress, p.depth, p.gain, p.max_speed, dx, dy, p.start,
                          math.inf if p.stop is None else p.stop])

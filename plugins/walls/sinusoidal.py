@@ -2,9 +2,10 @@
 
     v(t) = v_peak * cos(omega (t - start) + phase) * d,   omega = 2 pi f,   start <= t < stop
 
-d is the unit direction. Give exactly one amplitude: v_peak (m/s), x_peak (m, v_peak = x_peak
-omega) or a_peak (m/s^2, v_peak = a_peak / omega). With phase = 0 the displacement is
-x(t) = x_peak sin(omega (t - start)), starting from rest position. Zero outside [start, stop).
+d is the unit direction (2 components in the x-y plane, or 3). Give exactly one amplitude:
+v_peak (m/s), x_peak (m, v_peak = x_peak omega) or a_peak (m/s^2, v_peak = a_peak / omega).
+With phase = 0 the displacement is x(t) = x_peak sin(omega (t - start)), starting from rest
+position. Zero outside [start, stop).
 """
 from __future__ import annotations
 
@@ -22,7 +23,7 @@ from pydantic import Field, model_validator
 
 from granflow.plugin_api import PluginParams, WallDriver
 
-V_PEAK, OMEGA, PHASE, START, STOP, DX, DY = range(7)
+V_PEAK, OMEGA, PHASE, START, STOP, DX, DY, DZ = range(8)
 
 
 class SinusoidalParams(PluginParams):
@@ -33,7 +34,8 @@ class SinusoidalParams(PluginParams):
     x_peak: float | None = Field(None, ge=0, description="peak displacement", json_schema_extra={"unit": "m"})
     a_peak: float | None = Field(None, ge=0, description="peak acceleration",
                                  json_schema_extra={"unit": "m/s^2"})
-    direction: tuple[float, float] = Field((1.0, 0.0), description="direction of motion (normalised)")
+    direction: tuple[float, float] | tuple[float, float, float] = Field(
+        (1.0, 0.0), description="direction of motion (normalised; 2 components: in the x-y plane)")
     phase: float = Field(0.0, description="phase of the velocity cosine", json_schema_extra={"unit": "rad"})
     start: float = Field(0.0, ge=0, description="time the vibration starts", json_schema_extra={"unit": "s"})
     stop: float | None = Field(None, gt=0, description="time it stops (none: never)",
@@ -63,9 +65,9 @@ class SinusoidalParams(PluginParams):
 @njit
 def velocity(t, c):
     if t < c[START] or t >= c[STOP]:
-        return 0.0, 0.0
+        return 0.0, 0.0, 0.0
     v = c[V_PEAK] * math.cos(c[OMEGA] * (t - c[START]) + c[PHASE])
-    return v * c[DX], v * c[DY]
+    return v * c[DX], v * c[DY], v * c[DZ]
 
 
 class Sinusoidal(WallDriver):
@@ -85,8 +87,8 @@ class Sinusoidal(WallDriver):
         s = min(max(t, p.start), stop) - p.start
         w = p.omega
         x = p.peak_velocity / w * (math.sin(w * s + p.phase) - math.sin(p.phase))
-        dx, dy = unit_direction(p)
-        return x * dx, x * dy
+        dx, dy, dz = unit_direction(p)
+        return x * dx, x * dy, x * dz
 
     @classmethod
     def velocity_jumps(cls, p: SinusoidalParams):
@@ -94,6 +96,6 @@ class Sinusoidal(WallDriver):
 
     @classmethod
     def pack(cls, p: SinusoidalParams):
-        dx, dy = unit_direction(p)
+        dx, dy, dz = unit_direction(p)
         return np.array([p.peak_velocity, p.omega, p.phase, p.start,
-                         math.inf if p.stop is None else p.stop, dx, dy])
+                         math.inf if p.stop is None else p.stop, dx, dy, dz])
