@@ -8,6 +8,19 @@ import pytest
 
 from granflow.config import validate
 
+
+def _first_numba_compilation():
+    """numba registers some of its types lazily, at its first compilation. Do that now: a
+    first compilation inside pytester's in-process runs (which restore sys.modules after each
+    run) would register them again later ("duplicate registration for PolynomialType"), and
+    the tests that use pytester would depend on which test ran first."""
+    from numba import njit
+
+    njit(lambda x: x + 1.0)(1.0)
+
+
+_first_numba_compilation()
+
 ROOT = Path(__file__).resolve().parent.parent
 CONFIGS = ROOT / "configs"
 

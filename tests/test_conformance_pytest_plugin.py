@@ -1,6 +1,8 @@
 """The granflow pytest plugin: inert by default; base classes and --granflow-target work."""
 from __future__ import annotations
 
+import re
+
 import pytest
 
 pytest_plugins = ["pytester"]
@@ -51,9 +53,14 @@ def test_unknown_target_is_a_usage_error(pytester):
     assert "no installed plugin" in res.stdout.str() + res.stderr.str()
 
 
+# "N checks ...: N passed" (N depends on the checks registered in this process so far: the
+# pytester runs above may add their own)
+ALL_PASSED = re.compile(r"(\d+) checks in [^:]*: \1 passed\n")
+
+
 @pytest.mark.parametrize("argv, code, words", [
     (["check-plugin", "local", "sinusoidal", "--no-engine"], 0,
-     ["damping.local", "PASS  D1_never_adds_energy", "wall_driver.sinusoidal", "11 passed"]),
+     ["damping.local", "PASS  D1_never_adds_energy", "wall_driver.sinusoidal", ALL_PASSED]),
     (["check-plugin", "no_such_plugin_xyz"], 1, ["no installed plugin"]),
     (["check-plugin", "builtin", "--check", "C1_"], 0, ["contact_model.hooke", "PASS  C1"]),
 ])
@@ -63,4 +70,5 @@ def test_check_plugin_cli(capsys, argv, code, words):
     assert main(argv) == code
     out = capsys.readouterr().out
     for w in words:
-        assert w in out, (w, out)
+        found = w.search(out) if isinstance(w, re.Pattern) else w in out
+        assert found, (w, out)
