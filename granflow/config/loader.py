@@ -229,9 +229,9 @@ def validate(raw: dict, source: str = "config"):
         problems = format_errors(exc, model, raw)
         # the cross-section checks only run on valid sections; the particle source can be
         # checked on the raw mapping already, so it is reported with the other errors
-        source = particle_source_problem([k for k in PARTICLE_SOURCES if raw.get(k)])
-        if source and source not in problems:
-            problems.append(source)
+        missing = particle_source_problem([k for k in PARTICLE_SOURCES if raw.get(k)])
+        if missing and missing not in problems:
+            problems.append(missing)
         raise ConfigError(problems, source) from None
     problems = check_initial_overlaps(cfg)
     if problems:
@@ -245,7 +245,18 @@ def load_config(path: str | Path, overrides: list[str] | None = None):
         raw = apply_overrides(read_yaml(path), overrides or [])
     except ConfigError as exc:
         raise ConfigError(exc.problems, str(path)) from None
+    _mesh_files_from(Path(path).parent, raw)
     return validate(raw, str(path))
+
+
+def _mesh_files_from(folder: Path, raw) -> None:
+    """Relative ``walls.*.mesh.file`` paths are taken from the config file's folder."""
+    walls = raw.get("walls") if isinstance(raw, dict) else None
+    for w in walls if isinstance(walls, list) else ():
+        mesh = w.get("mesh") if isinstance(w, dict) else None
+        if isinstance(mesh, dict) and isinstance(mesh.get("file"), str):
+            if not Path(mesh["file"]).is_absolute():
+                mesh["file"] = str(folder / mesh["file"])
 
 
 def check_initial_overlaps(cfg) -> list[str]:

@@ -16,6 +16,7 @@ from typing import Annotated, Any, Literal, Union
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from granflow.geometry.generate import GenerateSpec
+from granflow.geometry.mesh import mesh_triangles
 from granflow.geometry.pack3d import PackSpec
 from granflow.plugin_api.registry import Registry, get_registry, on_registry_change
 from granflow.studies.hopper import HopperGeometry
@@ -122,7 +123,32 @@ class Annulus(Strict):
                                 json_schema_extra={"unit": "m"})
 
 
-WALL_SHAPES = ("points", "plane", "triangle", "cylinder", "annulus")
+class Cone(Strict):
+    point: Vec3 = Field(description="the centre of one end of the axis (m)")
+    axis: Vec3 = Field(description="axis direction from that end to the other (normalised)")
+    length: float = Field(gt=0, description="length along the axis (m)",
+                          json_schema_extra={"unit": "m"})
+    radius_start: float = Field(ge=0, description="radius at `point` (m; 0: an apex)",
+                                json_schema_extra={"unit": "m"})
+    radius_end: float = Field(ge=0, description="radius at the other end (m)",
+                              json_schema_extra={"unit": "m"})
+
+    @model_validator(mode="after")
+    def _not_a_line(self):
+        if self.radius_start == 0.0 and self.radius_end == 0.0:
+            raise ValueError("a cone needs a non-zero radius at one end at least")
+        return self
+
+
+class Mesh(Strict):
+    file: str = Field(description="a triangle mesh (STL, ASCII or binary; any format trimesh "
+                      "reads); a relative path is taken from the config file's folder")
+    scale: float = Field(1.0, gt=0, description="factor applied to the file's coordinates "
+                         "(e.g. 0.001 for a mesh in mm)")
+    offset: Vec3 = Field((0.0, 0.0, 0.0), description="added after scaling (m)")
+
+
+WALL_SHAPES = ("points", "plane", "triangle", "cylinder", "annulus", "cone", "mesh")
 
 
 class Wall(Strict):
@@ -135,6 +161,10 @@ class Wall(Strict):
     cylinder: Cylinder | None = Field(None, description="3D: a cylinder surface (two-sided)")
     annulus: Annulus | None = Field(None, description="3D: a flat ring or disk (two-sided), "
                                     "e.g. a silo floor with an orifice")
+    cone: Cone | None = Field(None, description="3D: a truncated cone surface (two-sided), "
+                              "e.g. a hopper")
+    mesh: Mesh | None = Field(None, description="3D: the triangles of a mesh file, moving "
+                              "together (two-sided)")
     material: str = Field(description="name of a material")
     groups: list[str] = Field(default_factory=list, description="group names (drivers, events "
                               "and diagnostics may name a group instead of listing wall ids)")
@@ -150,9 +180,9 @@ class Wall(Strict):
                              f" (got: {', '.join(given) or 'none'})")
         if self.annulus is not None and not self.annulus.outer_radius > self.annulus.inner_radius:
             raise ValueError(f"wall '{self.id}': annulus outer_radius must exceed inner_radius")
-        for name in ("plane", "cylinder", "annulus"):
+        for name in ("plane", "cylinder", "annulus", "cone"):
             shape = getattr(self, name)
-            vec = getattr(shape, "axis" if name == "cylinder" else "normal", None)
+            vec = getattr(shape, "normal" if name in ("plane", "annulus") else "axis", None)
             if vec is not None and not 0.0 < math.hypot(*vec) < math.inf:
                 raise ValueError(f"wall '{self.id}': the {name}'s direction must be a finite, "
                                  f"non-zero vector (got {list(vec)})")
@@ -621,7 +651,12 @@ def _dimension_problems(cfg) -> list[str]:
             problems.append(f"walls.{k} ('{w.id}'): 2D walls are polylines (points)")
         if dim == 3 and w.points is not None:
             problems.append(f"walls.{k} ('{w.id}'): points (polylines) are 2D walls; in 3D use "
-                            "plane, triangle, cylinder or annulus")
+                            "plane, triangle, cylinder, annulus, cone or mesh")
+        if w.mesh is not None and dim == 3:
+            try:
+                mesh_triangles(w.mesh)
+            except ValueError as exc:
+                problems.append(f"walls.{k}.mesh.file: {exc}")
         if len(w.velocity) != dim and any(w.velocity):
             problems.append(f"walls.{k}.velocity: {dim} components in {dim}D")
     return problems

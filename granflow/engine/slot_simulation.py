@@ -18,6 +18,7 @@ from granflow.engine import constants as K
 from granflow.engine import fuse
 from granflow.engine.simulation import RunInterrupted, Simulation, set_mass_and_inertia
 from granflow.engine.slot_state import SlotState
+from granflow.geometry.mesh import mesh_triangles
 from granflow.laws.mixing import combine_friction
 from granflow.plugin_api.registry import Registry, get_registry
 
@@ -58,6 +59,17 @@ def wall_rows(w) -> list[tuple[int, np.ndarray]]:
         c = w.annulus
         g[0:3], g[3:6], g[6], g[7] = c.centre, _unit(c.normal), c.inner_radius, c.outer_radius
         rows.append((K.WALL_ANNULUS, g))
+    elif w.cone is not None:
+        c = w.cone
+        g[0:3], g[3:6], g[6] = c.point, _unit(c.axis), c.radius_start
+        g[7] = (c.radius_end - c.radius_start) / c.length
+        g[8], g[9] = 0.0, c.length
+        rows.append((K.WALL_CONE, g))
+    elif w.mesh is not None:
+        for tri in mesh_triangles(w.mesh):
+            g = np.zeros(K.N_GEO)
+            g[0:9] = tri.ravel()
+            rows.append((K.WALL_TRIANGLE, g))
     return rows
 
 

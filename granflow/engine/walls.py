@@ -4,7 +4,8 @@ Each wall kind is a row of ``Walls.geo`` (columns in engine/constants.py). ``wal
 returns (n_x, n_y, n_z, dist): the unit normal from the wall to the centre and the centre's
 distance from the wall, so the overlap is R - dist. Planes are one-sided (dist may be negative:
 a centre behind the plane still gets pushed back along the normal); the other kinds are
-two-sided surfaces. A moving wall translates (``translate``): its points move, axes do not.
+two-sided surfaces (cones: the lateral surface of a truncated cone; meshes: triangles). A
+moving wall translates (``translate``): its points move, axes do not.
 """
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from numba import njit
 
 from granflow.engine.constants import (
     WALL_ANNULUS,
+    WALL_CONE,
     WALL_CYLINDER,
     WALL_PLANE,
     WALL_SEGMENT,
@@ -116,6 +118,27 @@ def wall_normal(kind, geo, row, px, py, pz):
         rc = min(max(rho, geo[row, 6]), geo[row, 7])
         f = rc / rho if rho > 0.0 else 0.0
         return _towards(px, py, pz, geo[row, 0] + f * rx, geo[row, 1] + f * ry, geo[row, 2] + f * rz)
+    if kind == WALL_CONE:
+        # in the half-plane (s, rho) of p the surface is the segment from (s0, r(s0)) to
+        # (s1, r(s1)), r(s) = r0 + slope s: the closest point of that segment
+        s, rx, ry, rz, rho = _axial(px, py, pz, geo, row)
+        s0, s1, r0, slope = geo[row, 8], geo[row, 9], geo[row, 6], geo[row, 7]
+        a0 = r0 + slope * s0
+        es = s1 - s0
+        er = slope * es
+        u = ((s - s0) * es + (rho - a0) * er) / (es * es + er * er)
+        u = min(max(u, 0.0), 1.0)
+        sc = s0 + u * es
+        rc = a0 + u * er
+        if rho == 0.0:
+            if rc > 0.0:
+                return 0.0, 0.0, 0.0, math.inf  # on the axis inside a ring: no defined normal
+            f = 0.0
+        else:
+            f = rc / rho
+        return _towards(px, py, pz, geo[row, 0] + sc * geo[row, 3] + f * rx,
+                        geo[row, 1] + sc * geo[row, 4] + f * ry,
+                        geo[row, 2] + sc * geo[row, 5] + f * rz)
     return 0.0, 0.0, 0.0, math.inf
 
 
