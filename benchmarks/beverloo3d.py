@@ -1,6 +1,7 @@
 """3D flat-bottomed silo discharge against Beverloo's law, from the shipped silo config.
 
     python benchmarks/beverloo3d.py [--orifices 4,5,6] [--duration 1.0] [--threads 2]
+                                    [--silo 20 --count 5400 --open 0.4]
 
 For each orifice diameter D (in particle diameters d) the config ``configs/silo3d/
 flat_bottom.yaml`` is run with the floor's hole and the plug set to D/2; the flow diagnostic
@@ -27,15 +28,25 @@ ROOT = Path(__file__).resolve().parent.parent
 CONFIG = ROOT / "configs" / "silo3d" / "flat_bottom.yaml"
 
 
-def run(orifice_d: float, duration: float, threads: int, echo=print) -> dict:
+def run(orifice_d: float, duration: float, threads: int, silo_d: float | None = None,
+        count: int | None = None, t_open: float | None = None) -> dict:
     from granflow.config import load_config
     from granflow.engine.slot_simulation import SlotSimulation
 
     d = 0.005  # mean particle diameter of the config (m)
     r_hole = 0.5 * orifice_d * d
-    cfg = load_config(CONFIG, overrides=[
-        f"walls.1.annulus.inner_radius={r_hole}", f"walls.2.annulus.outer_radius={r_hole + 1e-4}",
-        f"integration.duration={duration}", f"threads={threads}"])
+    over = [f"walls.1.annulus.inner_radius={r_hole}",
+            f"walls.2.annulus.outer_radius={r_hole + 1e-4}",
+            f"integration.duration={duration}", f"threads={threads}"]
+    if silo_d is not None:  # a wider silo: shell, floor and pour region
+        r = 0.5 * silo_d * d
+        over += [f"walls.0.cylinder.radius={r}", f"walls.1.annulus.outer_radius={r}",
+                 f"pack.region.radius={r - 0.1 * d}"]
+    if count is not None:
+        over.append(f"pack.count={count}")
+    if t_open is not None:
+        over.append(f"walls.2.remove_at={t_open}")
+    cfg = load_config(CONFIG, overrides=over)
     sim = SlotSimulation(cfg)
     t_open = cfg.walls[2].remove_at
     t0 = time.perf_counter()
@@ -78,12 +89,16 @@ def main(argv=None) -> int:
     ap.add_argument("--orifices", default="4,5,6", help="orifice diameters in particle diameters")
     ap.add_argument("--duration", type=float, default=1.0, help="simulated time per run (s)")
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--silo", type=float, default=None,
+                    help="silo diameter in particle diameters (default: the config's 10)")
+    ap.add_argument("--count", type=int, default=None, help="spheres poured (default: the config's)")
+    ap.add_argument("--open", type=float, default=None, help="time the plug is removed (s)")
     args = ap.parse_args(argv)
     sys.path.insert(0, str(ROOT))
     results = []
     rhos = []
     for ratio in [float(x) for x in args.orifices.split(",")]:
-        r = run(ratio, args.duration, args.threads)
+        r = run(ratio, args.duration, args.threads, args.silo, args.count, args.open)
         rows = r["rows"]
         w = steady_rate(rows[:, 0], rows[:, 5], r["t_open"])
         results.append((r["D"], r["d"], w))

@@ -581,11 +581,22 @@ def _slot_problems(cfg, registry: Registry) -> list[str]:
                             f"(defined: {', '.join(sorted(cfg.materials))})")
         elif cfg.materials[cfg.pack.material].density is None:
             problems.append(f"materials.{cfg.pack.material}.density: required, pack uses it")
+    shapes = {w.id: w for w in cfg.walls}
     for k, d in enumerate(cfg.wall_drivers):
         cls = registry.get("wall_driver", d.kind)
-        if getattr(cls, "feedback", False):
-            problems.append(f"wall_drivers.{k}: '{d.kind}' reads force feedback, which the slot "
-                            "engine does not provide yet (use the whole-law engine in 2D)")
+        if not getattr(cls, "feedback", False) or getattr(d, "area", None) is not None:
+            continue
+        try:
+            driven = cfg.resolve_walls(d.walls)
+        except ValueError:
+            continue  # reported with the driver's walls
+        unbounded = [w for w in driven if w in shapes and (
+            shapes[w].plane is not None
+            or shapes[w].cylinder is not None and shapes[w].cylinder.length is None)]
+        if unbounded:
+            problems.append(f"wall_drivers.{k}.area: required: '{d.kind}' divides the force on "
+                            f"its walls by their area, and {', '.join(unbounded)} (a plane or "
+                            "an infinite cylinder) has none")
     if len(cfg.wall_drivers) > MAX_SLOT_DRIVERS:
         problems.append(f"wall_drivers: at most {MAX_SLOT_DRIVERS} drivers with `contact` slots "
                         f"(got {len(cfg.wall_drivers)})")

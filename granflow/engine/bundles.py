@@ -25,7 +25,8 @@ half the overlap (for the contact-point lever arm).
 ``Index``: the per-particle CSR index of the pair lists and the linked cells.
 ``Tables``: per material pair coefficients of all slots (coef, wcoef), friction (mu, wmu),
 interaction ranges (rng, wrng), particle-damping coefficients, fresh history row, and the
-wall drivers' packed parameters (drvc, a row per config entry).
+wall drivers' packed parameters (drvc, a row per config entry) and what a feedback driver
+sees of its walls (drvfb, FB_* columns of engine/layout.py).
 ``Scalars``: f (float64 scalars, F_*), i (int64 scalars, I_*), and the energy accumulators.
 """
 from __future__ import annotations
@@ -38,5 +39,5 @@ Walls = namedtuple("Walls", "kind geo vel vel_old base mat act t_remove disp frc
 Pairs = namedtuple("Pairs", "i j sh act hist t0 t1 cf pf")
 WallPairs = namedtuple("WallPairs", "i w act hist t0 t1 cf wf")
 Index = namedtuple("Index", "istart jstart jlist wstart cell_head cell_next")
-Tables = namedtuple("Tables", "coef wcoef mu wmu rng wrng pdc hist_init drvc")
+Tables = namedtuple("Tables", "coef wcoef mu wmu rng wrng pdc hist_init drvc drvfb")
 Scalars = namedtuple("Scalars", "f i en_acc en_last en_state")

@@ -30,6 +30,7 @@ from granflow.engine import constants as K
 from granflow.engine.frame import kinematics as _kinematics
 from granflow.engine.frame import slot_torque as _slot_torque
 from granflow.engine.frame import tangent_basis as _tangent_basis
+from granflow.engine.layout import FB_CONTACTS, FB_FX, FB_FY, FB_FZ
 from granflow.engine.rows import fill_2d, fill_row, set_row
 from granflow.engine.step import energy_pass, remove_walls
 from granflow.engine.verlet import rebuild as _rebuild
@@ -69,6 +70,11 @@ SINK = False                # particles below F_SINK (last axis) are removed
 WALL_EVENTS = False         # walls are removed at their t_remove
 N_PDAMP = 0                 # particle-damping schemes (pdamp_0, pdamp_1)
 N_DRIVERS = 0               # wall-driver kinds (driver_0 .. driver_3)
+FEEDBACK_0 = False          # driver place k reads its walls' forces (e.g. a servo)
+FEEDBACK_1 = False
+FEEDBACK_2 = False
+FEEDBACK_3 = False
+ANY_FEEDBACK = False
 C_N0, C_N1, C_D0, C_D1, C_T0, C_T1, C_R0, C_R1, C_W0, C_W1 = 0, 1, 1, 1, 1, 4, 4, 4, 4, 4
 H_N0, H_N1, H_D0, H_D1, H_T0, H_T1, H_R0, H_R1, H_W0, H_W1 = 0, 0, 0, 0, 0, 2, 2, 2, 2, 2
 PARALLEL = True
@@ -618,21 +624,55 @@ def _z(v):
 
 
 @njit(cache=True, error_model="numpy")
-def driver_velocity(kind, c, t):
-    """Driver place ``kind``'s velocity (m/s) at time t (s) for its packed parameters c."""
+def driver_velocity(kind, c, fb, t):
+    """Driver place ``kind``'s velocity (m/s) at time t (s) for its packed parameters c (a
+    feedback driver also gets its feedback row fb). The FEEDBACK_k flags are compile-time
+    constants: only the call with the driver's own signature is compiled."""
     if N_DRIVERS > 0 and kind == 0:
-        u = driver_0(t, c)
+        if FEEDBACK_0:
+            u = driver_0(t, c, fb)
+        else:
+            u = driver_0(t, c)
         return u[0], u[1], _z(u)
     if N_DRIVERS > 1 and kind == 1:
-        u = driver_1(t, c)
+        if FEEDBACK_1:
+            u = driver_1(t, c, fb)
+        else:
+            u = driver_1(t, c)
         return u[0], u[1], _z(u)
     if N_DRIVERS > 2 and kind == 2:
-        u = driver_2(t, c)
+        if FEEDBACK_2:
+            u = driver_2(t, c, fb)
+        else:
+            u = driver_2(t, c)
         return u[0], u[1], _z(u)
     if N_DRIVERS > 3 and kind == 3:
-        u = driver_3(t, c)
+        if FEEDBACK_3:
+            u = driver_3(t, c, fb)
+        else:
+            u = driver_3(t, c)
         return u[0], u[1], _z(u)
     return 0.0, 0.0, 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def _feedback(W, wpairs, tab, iv):
+    """Each driver row's feedback: the total force of the particles on its walls (N) and the
+    number of contacts on them; the area and length columns are set once, at the build."""
+    fb = tab.drvfb
+    for r in range(fb.shape[0]):
+        fb[r, FB_FX] = 0.0
+        fb[r, FB_FY] = 0.0
+        fb[r, FB_FZ] = 0.0
+        fb[r, FB_CONTACTS] = 0.0
+    for k in range(iv[K.I_NWPAIRS]):
+        if wpairs.act[k] and W.drv[wpairs.w[k]] >= 0:
+            fb[W.drow[wpairs.w[k]], FB_CONTACTS] += 1.0
+    for w in range(W.kind.shape[0]):
+        if W.drv[w] >= 0:
+            fb[W.drow[w], FB_FX] += W.frc[w, 0]
+            fb[W.drow[w], FB_FY] += W.frc[w, 1]
+            fb[W.drow[w], FB_FZ] += W.frc[w, 2]
 
 
 @njit(cache=True, error_model="numpy")
@@ -647,12 +687,15 @@ def move_walls(W, wpairs, tab, iv, t, dt):
             w = wpairs.w[k]
             for a in range(3):
                 W.frc[w, a] -= wpairs.wf[k, a]
+    if ANY_FEEDBACK:
+        _feedback(W, wpairs, tab, iv)
     t_half = t + 0.5 * dt
     wmax = 0.0
     for w in range(nw):
         vx, vy, vz = W.base[w, 0], W.base[w, 1], W.base[w, 2]
         if N_DRIVERS > 0 and W.drv[w] >= 0:
-            ux, uy, uz = driver_velocity(W.drv[w], tab.drvc[W.drow[w]], t_half)
+            r = W.drow[w]
+            ux, uy, uz = driver_velocity(W.drv[w], tab.drvc[r], tab.drvfb[r], t_half)
             vx += ux
             vy += uy
             vz += uz if DIM == 3 else 0.0

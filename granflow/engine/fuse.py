@@ -93,6 +93,9 @@ def selection_block(sel: SlotSelection) -> str:
         "FNCRIT_TOTAL": sel.fncrit_total, "LEVER_CONTACT_POINT": sel.lever_contact_point,
         "SINK": sel.sink, "WALL_EVENTS": sel.wall_events,
         "N_PDAMP": len(sel.particle_dampings), "N_DRIVERS": len(sel.wall_drivers),
+        **{f"FEEDBACK_{k}": k < len(sel.wall_drivers)
+           and bool(getattr(sel.wall_drivers[k], "feedback", False)) for k in range(MAX_DRIVERS)},
+        "ANY_FEEDBACK": any(getattr(d, "feedback", False) for d in sel.wall_drivers),
         "PARALLEL": sel.parallel,
     }
     # the slot kernels are re-jitted with numba's IR inlining, so each call vanishes into

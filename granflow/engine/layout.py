@@ -51,7 +51,9 @@ FB_FX = 0          # total force of the particles on the driver's walls, x (N)
 FB_FY = 1          # ... y (N)
 FB_LENGTH = 2      # total length of the driver's wall segments (m)
 FB_CONTACTS = 3    # active particle contacts on the driver's walls
-N_FB = 4
+FB_FZ = 4          # ... z (N; 3D)
+FB_AREA = 5        # total area of the driver's walls (m^2; 3D, inf for a plane; 0 in 2D)
+N_FB = 6
 
 # particle fixity bits
 FIX_VX = 1

@@ -16,6 +16,7 @@ import numpy as np
 from granflow.abi import SLOTS
 from granflow.engine import constants as K
 from granflow.engine import fuse
+from granflow.engine.layout import FB_AREA, FB_LENGTH, N_FB
 from granflow.engine.simulation import RunInterrupted, Simulation, set_mass_and_inertia
 from granflow.engine.slot_state import SlotState
 from granflow.geometry.mesh import mesh_triangles
@@ -71,6 +72,24 @@ def wall_rows(w) -> list[tuple[int, np.ndarray]]:
             g[0:9] = tri.ravel()
             rows.append((K.WALL_TRIANGLE, g))
     return rows
+
+
+def wall_size(kind: int, g: np.ndarray) -> float:
+    """A wall row's length (2D segment, m) or area (3D, m^2; inf for a plane or an infinite
+    cylinder): what a feedback driver divides its force by."""
+    if kind == K.WALL_SEGMENT:
+        return float(math.hypot(g[3] - g[0], g[4] - g[1]))
+    if kind == K.WALL_TRIANGLE:
+        return float(0.5 * np.linalg.norm(np.cross(g[3:6] - g[0:3], g[6:9] - g[0:3])))
+    if kind == K.WALL_ANNULUS:
+        return math.pi * (g[7] ** 2 - g[6] ** 2)
+    if kind == K.WALL_CYLINDER:
+        return 2.0 * math.pi * g[6] * 2.0 * g[7]
+    if kind == K.WALL_CONE:
+        length = g[9] - g[8]
+        r0, r1 = g[6] + g[7] * g[8], g[6] + g[7] * g[9]
+        return math.pi * (r0 + r1) * math.hypot(length, r1 - r0)
+    return math.inf
 
 
 class SlotSimulation:
@@ -271,7 +290,12 @@ class SlotSimulation:
             drvc = np.zeros((len(packed), max(len(c) for c in packed)))
             for row, c in enumerate(packed):
                 drvc[row, :len(c)] = c
-            st.tab = st.tab._replace(drvc=drvc)
+            fb = np.zeros((len(packed), N_FB))
+            for k in range(len(self.wall_ids)):
+                if st.W.drv[k] >= 0:
+                    col = FB_LENGTH if st.W.kind[k] == K.WALL_SEGMENT else FB_AREA
+                    fb[st.W.drow[k], col] += wall_size(int(st.W.kind[k]), st.W.geo[k])
+            st.tab = st.tab._replace(drvc=drvc, drvfb=fb)
 
     def _build_tables(self) -> None:
         st = self.state

@@ -67,12 +67,32 @@ def test_driver_in_the_2d_slot_engine_matches_the_formula():
     assert math.isclose(sim.state.W.geo[0, 1], 0.0, abs_tol=1e-15)
 
 
-@pytest.mark.parametrize("driver, message", [
-    ({"kind": "servo", "walls": ["floor"], "stress": 100.0, "direction": [0.0, -1.0],
-      "gain": 1e-4, "max_speed": 0.01}, "force feedback"),
+def test_servo_lid_in_3d_holds_its_target_stress_on_a_sphere():
+    """A disk lid (annulus, radius 20 mm) under a servo of 100 Pa presses a sphere on a
+    floor: at rest the sphere's force on the lid is stress x the disk's area (0.1 %). The
+    gain keeps both stability limits (servo.py): gain k_n dt / A = 0.004 and, through the
+    contact dashpot c_n = 2.6 N s/m, gain c_n / A = 0.2."""
+    cfg = _floor_and_sphere([{"kind": "servo", "walls": ["lid"], "stress": 100.0,
+                              "direction": [0.0, 0.0, -1.0], "gain": 1e-4, "max_speed": 0.05}])
+    raw = cfg.model_dump(mode="json", exclude_none=True)
+    raw["gravity"] = [0.0, 0.0, 0.0]
+    raw["walls"].append({"id": "lid", "annulus": {"centre": [0, 0, 2 * R + 2e-4],
+                                                  "normal": [0, 0, -1], "outer_radius": 0.02},
+                         "material": "m"})
+    raw["integration"] = {"dt": 1e-5, "duration": 0.15}
+    sim = SlotSimulation(validate(raw))
+    sim.run()
+    area = math.pi * 0.02**2
+    assert sim.state.W.frc[1, 2] == pytest.approx(100.0 * area, rel=1e-3)
+    assert sim.state.W.frc[0, 2] == pytest.approx(-100.0 * area, rel=1e-3)
+
+
+@pytest.mark.parametrize("driver, dim, message", [
+    ({"kind": "servo", "walls": ["floor"], "stress": 100.0, "direction": [0.0, 0.0, -1.0],
+      "gain": 1e-4, "max_speed": 0.01}, 3, r"wall_drivers\.0\.area: required"),
     ({"kind": "sinusoidal", "walls": ["floor"], "frequency": 5.0, "v_peak": 0.1,
-      "direction": [0.0, 1.0, 1.0]}, "z component in a 2D run"),
+      "direction": [0.0, 1.0, 1.0]}, 2, "z component in a 2D run"),
 ])
-def test_what_the_slot_engine_cannot_drive_is_refused_by_name(driver, message):
+def test_what_the_slot_engine_cannot_drive_is_refused_by_name(driver, dim, message):
     with pytest.raises(ConfigError, match=message):
-        _floor_and_sphere([driver], dim=2)
+        _floor_and_sphere([driver], dim=dim)
