@@ -201,10 +201,7 @@ def build_simulation(cfg, registry=None, restore=None) -> Simulation:
     continues that run instead. A config with ``contact`` (sub-model slots) runs on the slot
     engine (``SlotSimulation``, 2D or 3D)."""
     if cfg.contact is not None:
-        if restore is not None:
-            raise ValueError("resuming is not available on the slot engine yet (`contact:` "
-                             "configs); rerun the config")
-        return SlotSimulation(cfg, registry=registry)
+        return SlotSimulation(cfg, registry=registry, restore=restore)
     start = None
     if cfg.start_from is not None and restore is None:
         start = checkpoint.load(cfg.start_from.checkpoint)
@@ -255,9 +252,7 @@ def run_experiment(cfg, out_path: str | Path | None = None, echo=print,
             writer = RunWriter(out_path, dump_yaml(cfg), sim.registry.manifest(),
                                kernel=sim.selection.describe(), dt=sim.dt, n_steps=sim.n_steps)
             _write_walls(writer, sim)
-        ckpt_path = None if slots else checkpoint.path_for(out_path)
-        if slots:
-            echo("  note: checkpoints are not written by the slot engine yet")
+        ckpt_path = checkpoint.path_for(out_path)
     sim.out = writer
 
     def save_checkpoint(s: Simulation, finished: bool = False) -> None:

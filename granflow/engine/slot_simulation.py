@@ -107,7 +107,7 @@ class SlotSimulation:
     in_config_order = Simulation.in_config_order
     _thread_count = Simulation._thread_count
 
-    def __init__(self, cfg, registry: Registry | None = None):
+    def __init__(self, cfg, registry: Registry | None = None, restore=None):
         self.cfg = cfg
         self.registry = reg = registry or get_registry()
         self.dim = dim = cfg.dimension
@@ -182,6 +182,8 @@ class SlotSimulation:
         self.started = False
         self.next_sample: list[int | None] = []
         self.diagnostics = [c(p, self) for c, p in zip(diag_classes, cfg.diagnostics, strict=True)]
+        if restore is not None:  # a loaded checkpoint of this config: continue that run
+            restore.adopt(self, full=True)
 
     # -- building -----------------------------------------------------------------------------
     def _build_slot_layout(self) -> None:

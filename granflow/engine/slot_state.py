@@ -75,8 +75,11 @@ class SlotState:
         self.S = Scalars(f=np.zeros(N_F), i=np.zeros(N_I, np.int64), en_acc=np.zeros(N_E),
                          en_last=np.zeros(N_E), en_state=np.zeros(N_ES))
 
-    # convenient names (the same arrays as in the bundles)
+    # convenient names (the same arrays as in the bundles; sim_f / sim_i: the scalars, with
+    # the whole-law engine's indices for the shared quantities)
     def __getattr__(self, name):
+        if name in ("sim_f", "sim_i"):
+            return getattr(self.__dict__["S"], name[-1])
         for bundle in ("P", "W"):
             b = self.__dict__.get(bundle)
             if b is not None and name in b._fields:

@@ -4,8 +4,10 @@ and settled hopper).
 
 Layout (``/checkpoint``): attrs ``format``, ``granflow_version``, ``config_yaml``, ``step``,
 ``time`` (s), ``finished``, ``output`` (the run's output file), ``material_names``,
-``segment_wall``, ``history`` (JSON lists), ``python`` (JSON: the run loop's schedule);
-``state/<array>`` every engine array (``state/pairs/<field>`` etc. for the contact buffers),
+``segment_wall``, ``history`` (JSON lists), ``python`` (JSON: the run loop's schedule),
+``engine`` (``whole-law`` or ``slots``); ``state/<array>`` every engine array
+(``state/pairs/<field>`` etc. for the contact buffers; the slot engine's bundles as
+``state/P/<field>``, ``state/pairs/<field>``, ...),
 ``ids``/``slot_of`` (particle order), ``diagnostics/<k>`` each diagnostic's ``state_attrs``
 (pickled: load only checkpoints you trust, as with any pickle).
 
@@ -90,9 +92,12 @@ def save(sim, path: str | Path, finished: bool = False, output: str | Path | Non
         a["output"] = "" if output is None else str(output)
         a["kernel"] = sim.selection.describe()
         a["material_names"] = json.dumps(sim.material_names)
-        a["segment_wall"] = json.dumps(sim.segment_wall)
-        a["history"] = json.dumps([h.name for h in sim.law.history])
-        a["contact_model"] = sim.law.name
+        slots = not hasattr(sim, "law")  # the slot engine (contact: sub-model slots)
+        a["engine"] = "slots" if slots else "whole-law"
+        a["segment_wall"] = json.dumps(sim.wall_ids if slots else sim.segment_wall)
+        history = sim.history_columns if slots else sim.law.history
+        a["history"] = json.dumps([h.name for h in history])
+        a["contact_model"] = sim.selection.describe() if slots else sim.law.name
         a["python"] = json.dumps({
             "started": sim.started, "next_sample": sim.next_sample, "resorts": sim.resorts,
             "stop_reason": sim.stop_reason, "wall_seconds": sim.wall_seconds,
@@ -101,9 +106,10 @@ def save(sim, path: str | Path, finished: bool = False, output: str | Path | Non
         for name, v in vars(st).items():
             if isinstance(v, np.ndarray):
                 sg.create_dataset(name, data=v)
-            elif isinstance(v, dict):
+            elif isinstance(v, dict) or hasattr(v, "_fields"):  # a buffer or a state bundle
                 sub = sg.create_group(name)
-                for k, arr in v.items():
+                items = v._asdict().items() if hasattr(v, "_fields") else v.items()
+                for k, arr in items:
                     sub.create_dataset(k, data=arr)
         g.create_dataset("ids", data=sim.ids)
         g.create_dataset("slot_of", data=sim.slot_of)
@@ -164,10 +170,24 @@ def adopt(sim, saved: Saved, full: bool) -> None:
     the walls' positions and their contacts.
     """
     st = sim.state
+    slots = not hasattr(sim, "law")
+    if saved.meta.get("engine", "whole-law") != ("slots" if slots else "whole-law"):
+        raise CheckpointError(f"{saved.path}: saved by the {saved.meta.get('engine', 'whole-law')}"
+                              " engine; this config runs on the other one")
     if full:
         for name, v in saved.state.items():
             cur = getattr(st, name, None)
-            if isinstance(cur, dict):
+            if hasattr(cur, "_fields"):  # a state bundle (slot engine): every field as saved
+                if set(v) != set(cur._fields):
+                    raise CheckpointError(f"{saved.path}: saved '{name}' has fields "
+                                          f"{sorted(v)}, this run has {sorted(cur._fields)}")
+                for k in ("pos", "rad", "f", "i", "kind", "coef"):
+                    if k in v and v[k].shape != getattr(cur, k).shape:
+                        raise CheckpointError(f"{saved.path}: saved array '{name}.{k}' has "
+                                              f"shape {v[k].shape}, this run has "
+                                              f"{getattr(cur, k).shape}")
+                setattr(st, name, cur._replace(**{k: np.array(a) for k, a in v.items()}))
+            elif isinstance(cur, dict):
                 setattr(st, name, {k: np.array(a) for k, a in v.items()})
             elif isinstance(cur, np.ndarray):
                 if cur.shape != v.shape and name not in _GROWABLE:

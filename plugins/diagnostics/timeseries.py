@@ -17,7 +17,8 @@ from granflow.engine.layout import I_NCONTACTS, I_NWCONTACTS
 from granflow.plugin_api import Diagnostic
 
 _PARTICLE = {"x": ("pos", 0), "y": ("pos", 1), "vx": ("vel", 0), "vy": ("vel", 1),
-             "spin": ("omg", None), "fx": ("frc", 0), "fy": ("frc", 1), "torque": ("trq", None)}
+             "spin": ("omg", None), "fx": ("frc", 0), "fy": ("frc", 1), "torque": ("trq", None),
+             "z": ("pos", 2), "vz": ("vel", 2), "fz": ("frc", 2)}  # z, vz, fz: 3D
 _WALL = {"x": ("wa", 0), "y": ("wa", 1), "vx": ("wvel", 0), "vy": ("wvel", 1)}
 _GLOBAL = ("kinetic_energy", "contacts", "wall_contacts")
 
@@ -75,10 +76,17 @@ class TimeSeries(Diagnostic):
                 raise ValueError(f"timeseries quantity '{q}': particle index {idx} out of range "
                                  f"(0..{len(st.pos) - 1})")
             arr, col = _PARTICLE[parts[2]]
+            width = getattr(st, arr).shape[1] if getattr(st, arr).ndim > 1 else 1
+            if (col or 0) >= width or col is None and width > 1:
+                raise ValueError(f"timeseries quantity '{q}': not defined in this run's "
+                                 f"dimension (particle '{arr}' has {width} component(s))")
             if col is None:
                 return lambda: float(getattr(st, arr)[sim.slot(idx)])
             return lambda: float(getattr(st, arr)[sim.slot(idx), col])
         wid = parts[1]
+        if not hasattr(sim, "segment_wall"):
+            raise ValueError(f"timeseries quantity '{q}': wall quantities are recorded by the "
+                             "whole-law engine only so far")
         if wid not in sim.segment_wall:
             raise ValueError(f"timeseries quantity '{q}': unknown wall '{wid}'")
         seg = sim.segment_wall.index(wid)

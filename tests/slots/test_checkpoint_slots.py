@@ -1,0 +1,71 @@
+"""Slot-engine checkpoints: a 3D run interrupted by Ctrl-C and resumed from its checkpoint is
+bit-identical to the uninterrupted run (positions, velocities, spins, tangent frames and
+contact history, the diagnostics' series); a whole-law checkpoint is refused by name."""
+from __future__ import annotations
+
+import os
+
+import h5py
+import numpy as np
+import pytest
+
+from granflow.engine import constants as K
+from granflow.engine.simulation import RunInterrupted
+from granflow.experiment import resume_experiment, run_experiment
+from granflow.io import checkpoint
+from tests.slots.test_engine3d import _bed
+
+INTERRUPT_STEP = 1300
+
+
+def _cfg(at_step):
+    return _bed(steps=3000, extra={"diagnostics": [
+        {"kind": "energy", "every_steps": 50},
+        {"kind": "timeseries", "every_steps": 20, "quantities": ["kinetic_energy", "contacts"]},
+        {"kind": "snapshots", "every_steps": 1000},
+        {"kind": "python", "function": "tests.test_checkpoint:send_sigint", "every_steps": 100,
+         "kwargs": {"at_step": at_step}}]})
+
+
+def _series(path):
+    with h5py.File(path) as f:
+        return ({k: f["timeseries/history"][k][()] for k in f["timeseries/history"]},
+                f["timeseries/energy/balance"][()], sorted(f["snapshots"]))
+
+
+@pytest.mark.skipif(os.name == "nt", reason="SIGINT to self")
+def test_interrupted_and_resumed_3d_run_is_bit_identical(tmp_path):
+    quiet = {"echo": lambda *a: None, "progress": False}
+    ref = run_experiment(_cfg(-1), tmp_path / "ref.h5", **quiet)
+    out = tmp_path / "cut.h5"
+    with pytest.raises(RunInterrupted):
+        run_experiment(_cfg(INTERRUPT_STEP), out, **quiet)
+    ckpt = checkpoint.path_for(out)
+    saved = checkpoint.load(ckpt)
+    assert saved.meta["step"] == INTERRUPT_STEP and saved.meta["engine"] == "slots"
+    res = resume_experiment(ckpt, **quiet)
+    assert res.sim.step == ref.sim.step == 3000
+    a, b = ref.sim.state, res.sim.state
+    for name in ("pos", "vel", "omg"):
+        assert np.array_equal(getattr(a.P, name), getattr(b.P, name)), name
+    n = int(a.S.i[K.I_NPAIRS])
+    for name in ("i", "j", "act", "hist", "t1"):
+        assert np.array_equal(getattr(a.pairs, name)[:n], getattr(b.pairs, name)[:n]), name
+    assert a.S.i[K.I_NPAIRS] == b.S.i[K.I_NPAIRS] and np.array_equal(a.wpairs.hist, b.wpairs.hist)
+    ts_a, bal_a, snaps_a = _series(tmp_path / "ref.h5")
+    ts_b, bal_b, snaps_b = _series(out)
+    for k in ts_a:
+        assert np.array_equal(ts_a[k], ts_b[k]), k
+    assert np.array_equal(bal_a, bal_b) and snaps_a == snaps_b
+
+
+def test_a_whole_law_checkpoint_does_not_resume_a_slot_config(tmp_path):
+    from tests.conftest import build, two_balls
+
+    out = tmp_path / "two.h5"
+    run_experiment(build(two_balls(duration=2e-5)), out, echo=lambda *a: None, progress=False)
+    saved = checkpoint.load(checkpoint.path_for(out))
+    from granflow.engine.slot_simulation import SlotSimulation
+
+    with pytest.raises(checkpoint.CheckpointError, match="whole-law engine"):
+        SlotSimulation(_cfg(-1), restore=saved)
