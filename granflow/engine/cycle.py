@@ -128,6 +128,26 @@ def _contact_slots(table, mi, mj, last, hist, k, g, views, out):
 
 
 @njit(inline="always", **HOT)
+def _contact_force(table, mi, mj, last, hist, k, g, views, out, delta, r_eff, m_eff, fresh, mu,
+                   nx, ny, nz, ax, ay, az, bx, by, bz):
+    """One contact's slots given its overlap (m), effective radius (m) and mass (kg), whether
+    it is new, its friction and its frame (n, t1 = a, t2 = b): (the material pair now loaded,
+    the force on i (N), n x F_t (N)), all scalars."""
+    g[abi.G_DELTA] = delta
+    g[abi.G_R_EFF] = r_eff
+    g[abi.G_M_EFF] = m_eff
+    g[abi.G_FRESH] = 1.0 if fresh else 0.0
+    g[abi.G_MU] = mu
+    last = _contact_slots(table, mi, mj, last, hist, k, g, views, out)
+    fnt = out[abi.O_FN] + out[abi.O_FN_DAMP]
+    ft1 = out[abi.O_FT1]
+    ft2 = out[abi.O_FT2]
+    return (last, fnt * nx + ft1 * ax + ft2 * bx, fnt * ny + ft1 * ay + ft2 * by,
+            fnt * nz + ft1 * az + ft2 * bz, ft1 * bx - ft2 * ax, ft1 * by - ft2 * ay,
+            ft1 * bz - ft2 * az)
+
+
+@njit(inline="always", **HOT)
 def _slot_views(scr, c):
     """The coefficient and history views into chunk c's scratch row, whole and per slot (made
     once per chunk: a view per contact costs atomic reference-count updates)."""
@@ -246,21 +266,10 @@ def _pair_chunk(c, nch, P, pairs, tab, f, iv, dt, chunk, scr):
                         li * omg[i, 0] + lj * omg[j, 0], li * omg[i, 1] + lj * omg[j, 1],
                         li * omg[i, 2] + lj * omg[j, 2], omg[i, 0] - omg[j, 0],
                         omg[i, 1] - omg[j, 1], omg[i, 2] - omg[j, 2])
-        g[abi.G_DELTA] = delta
-        g[abi.G_R_EFF] = rad[i] * rad[j] / rsum
-        g[abi.G_M_EFF] = mass[i] * mass[j] / (mass[i] + mass[j])
-        g[abi.G_FRESH] = 1.0 if fresh else 0.0
-        g[abi.G_MU] = mu[mi, mj]
-        last = _contact_slots(coef, mi, mj, last, p_hist, k, g, views, out)
-        fnt = out[abi.O_FN] + out[abi.O_FN_DAMP]
-        ft1 = out[abi.O_FT1]
-        ft2 = out[abi.O_FT2]
-        fx = fnt * nx + ft1 * ax + ft2 * bx
-        fy = fnt * ny + ft1 * ay + ft2 * by
-        fz = fnt * nz + ft1 * az + ft2 * bz
-        qx = ft1 * bx - ft2 * ax
-        qy = ft1 * by - ft2 * ay
-        qz = ft1 * bz - ft2 * az
+        last, fx, fy, fz, qx, qy, qz = _contact_force(
+            coef, mi, mj, last, p_hist, k, g, views, out, delta, rad[i] * rad[j] / rsum,
+            mass[i] * mass[j] / (mass[i] + mass[j]), fresh, mu[mi, mj],
+            nx, ny, nz, ax, ay, az, bx, by, bz)
         mx, my, mz = 0.0, 0.0, 0.0
         if ROLLING or TWISTING:
             mx, my, mz = _slot_torque(out, nx, ny, nz, ax, ay, az, bx, by, bz)
@@ -523,18 +532,9 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
                 _kinematics(g, nx, ny, nz, ax, ay, az, bx, by, bz, vx, vy, vz,
                             li * omg[i, 0], li * omg[i, 1], li * omg[i, 2],
                             omg[i, 0], omg[i, 1], omg[i, 2])
-            g[abi.G_DELTA] = delta
-            g[abi.G_R_EFF] = ri
-            g[abi.G_M_EFF] = mass[i]
-            g[abi.G_FRESH] = 1.0 if fresh else 0.0
-            g[abi.G_MU] = wmu[mi, mw]
-            last = _contact_slots(wcoef, mi, mw, last, q_hist, k, g, views, out)
-            fnt = out[abi.O_FN] + out[abi.O_FN_DAMP]
-            ft1 = out[abi.O_FT1]
-            ft2 = out[abi.O_FT2]
-            wfx = fnt * nx + ft1 * ax + ft2 * bx
-            wfy = fnt * ny + ft1 * ay + ft2 * by
-            wfz = fnt * nz + ft1 * az + ft2 * bz
+            last, wfx, wfy, wfz, qx, qy, qz = _contact_force(
+                wcoef, mi, mw, last, q_hist, k, g, views, out, delta, ri, mass[i], fresh,
+                wmu[mi, mw], nx, ny, nz, ax, ay, az, bx, by, bz)
             q_wf[k, 0] = wfx
             q_wf[k, 1] = wfy
             fx += wfx
@@ -546,11 +546,11 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
             if ROLLING or TWISTING:
                 mx, my, mz = _slot_torque(out, nx, ny, nz, ax, ay, az, bx, by, bz)
             if NR == 1:
-                tz += -li * (ft1 * bz - ft2 * az) + mz
+                tz += -li * qz + mz
             else:
-                tx += -li * (ft1 * bx - ft2 * ax) + mx
-                ty += -li * (ft1 * by - ft2 * ay) + my
-                tz += -li * (ft1 * bz - ft2 * az) + mz
+                tx += -li * qx + mx
+                ty += -li * qy + my
+                tz += -li * qz + mz
             s_strain += out[abi.O_U]
             s_slip += out[abi.O_W_SLIP]
             s_normal += out[abi.O_W_NORMAL]
@@ -618,9 +618,9 @@ def particle_pass(P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk, scr):
         _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk, scr)
 
 @njit(cache=True, error_model="numpy")
-def _z(v):
-    """The z component of a driver's velocity: (vx, vy) moves in the x-y plane."""
-    return 0.0 if len(v) == 2 else v[-1]
+def _as3(v):
+    """A driver's velocity as a 3-vector: (vx, vy) moves in the x-y plane."""
+    return v[0], v[1], 0.0 if len(v) == 2 else v[-1]
 
 
 @njit(cache=True, error_model="numpy")
@@ -629,29 +629,13 @@ def driver_velocity(kind, c, fb, t):
     feedback driver also gets its feedback row fb). The FEEDBACK_k flags are compile-time
     constants: only the call with the driver's own signature is compiled."""
     if N_DRIVERS > 0 and kind == 0:
-        if FEEDBACK_0:
-            u = driver_0(t, c, fb)
-        else:
-            u = driver_0(t, c)
-        return u[0], u[1], _z(u)
+        return _as3(driver_0(t, c, fb)) if FEEDBACK_0 else _as3(driver_0(t, c))
     if N_DRIVERS > 1 and kind == 1:
-        if FEEDBACK_1:
-            u = driver_1(t, c, fb)
-        else:
-            u = driver_1(t, c)
-        return u[0], u[1], _z(u)
+        return _as3(driver_1(t, c, fb)) if FEEDBACK_1 else _as3(driver_1(t, c))
     if N_DRIVERS > 2 and kind == 2:
-        if FEEDBACK_2:
-            u = driver_2(t, c, fb)
-        else:
-            u = driver_2(t, c)
-        return u[0], u[1], _z(u)
+        return _as3(driver_2(t, c, fb)) if FEEDBACK_2 else _as3(driver_2(t, c))
     if N_DRIVERS > 3 and kind == 3:
-        if FEEDBACK_3:
-            u = driver_3(t, c, fb)
-        else:
-            u = driver_3(t, c)
-        return u[0], u[1], _z(u)
+        return _as3(driver_3(t, c, fb)) if FEEDBACK_3 else _as3(driver_3(t, c))
     return 0.0, 0.0, 0.0
 
 

@@ -77,6 +77,17 @@ def _cell(x, lo, h, nc):
 
 
 @njit
+def _neighbour_cell(k, nc, periodic, length):
+    """Cell index k along one axis of nc cells: (the cell, the periodic shift (m) of the
+    particles seen through it, outside: True when there is no such cell)."""
+    if 0 <= k < nc:
+        return k, 0.0, False
+    if not periodic:
+        return k, 0.0, True
+    return k % nc, length if k >= nc else -length, False
+
+
+@njit
 def find_pairs(P, idx, f, iv, out_i, out_j, out_sh):
     """Candidate ball-ball pairs sorted by (i, j); the count, or -1 (see iv[I_STATUS])."""
     pos = P.pos
@@ -131,29 +142,17 @@ def find_pairs(P, idx, f, iv, out_i, out_j, out_sh):
         cy = _cell(pos[i, 1], lo[1], h[1], nc[1])
         cz = _cell(pos[i, 2], lo[2], h[2], nc[2]) if dim == 3 else 0
         for oz in range(-zr, zr + 1):
-            kz = cz + oz
-            sh[2] = 0.0
-            if kz < 0 or kz >= nc[2]:
-                if not per[2]:
-                    continue
-                sh[2] = length[2] if kz >= nc[2] else -length[2]
-                kz = kz % nc[2]
+            kz, sh[2], off = _neighbour_cell(cz + oz, nc[2], per[2], length[2])
+            if off:
+                continue
             for oy in range(-1, 2):
-                ky = cy + oy
-                sh[1] = 0.0
-                if ky < 0 or ky >= nc[1]:
-                    if not per[1]:
-                        continue
-                    sh[1] = length[1] if ky >= nc[1] else -length[1]
-                    ky = ky % nc[1]
+                ky, sh[1], off = _neighbour_cell(cy + oy, nc[1], per[1], length[1])
+                if off:
+                    continue
                 for ox in range(-1, 2):
-                    kx = cx + ox
-                    sh[0] = 0.0
-                    if kx < 0 or kx >= nc[0]:
-                        if not per[0]:
-                            continue
-                        sh[0] = length[0] if kx >= nc[0] else -length[0]
-                        kx = kx % nc[0]
+                    kx, sh[0], off = _neighbour_cell(cx + ox, nc[0], per[0], length[0])
+                    if off:
+                        continue
                     j = head[kx + nc[0] * (ky + nc[1] * kz)]
                     while j >= 0:
                         if j > i:
