@@ -20,7 +20,8 @@ tangent (3D; carried step to step), cf (cap, NCF) stored quantities for the ener
 (cap, NPF) the pair's force on i (D), lever-free torque part n x F_t (R), slot torque (R), and
 half the overlap (for the contact-point lever arm).
 
-``WallPairs``: i, w, act, hist, t0, t1, cf, and wf (cap, 3) the wall's force on particle i.
+``WallPairs``: i, w, act, hist, t0, t1, cf, wf (cap, 3) the wall's force on particle i (N) and
+wt (cap, 3) its torque on i (N m; 2D: column 0, about z).
 
 ``Index``: the per-particle CSR index of the pair lists and the linked cells.
 ``Tables``: per material pair coefficients of all slots (coef, wcoef), friction (mu, wmu),
@@ -37,7 +38,7 @@ Particles = namedtuple("Particles", "pos vel omg frc trq rad mass inertia mat fi
                        "vel_old omg_old fdamp")
 Walls = namedtuple("Walls", "kind geo vel vel_old base mat act t_remove disp frc drv drow")
 Pairs = namedtuple("Pairs", "i j sh act hist t0 t1 cf pf")
-WallPairs = namedtuple("WallPairs", "i w act hist t0 t1 cf wf")
+WallPairs = namedtuple("WallPairs", "i w act hist t0 t1 cf wf wt")
 Index = namedtuple("Index", "istart jstart jlist wstart cell_head cell_next")
 Tables = namedtuple("Tables", "coef wcoef mu wmu rng wrng pdc hist_init drvc drvfb")
 Scalars = namedtuple("Scalars", "f i en_acc en_last en_state")

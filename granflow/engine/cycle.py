@@ -377,38 +377,22 @@ def pair_pass(P, pairs, tab, f, iv, dt, chunk, scr):
         _pair_chunk(c, nch, P, pairs, tab, f, iv, dt, chunk, scr)
 
 @njit(**HOT)
-def particle_damping(fv, v, pdc):
-    fd = 0.0
-    if N_PDAMP > 0:
-        fd += pdamp_0(fv, v, pdc[0])
-    if N_PDAMP > 1:
-        fd += pdamp_1(fv, v, pdc[1])
-    return fd
-
-
-@njit(**HOT)
-def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk, scr):
-    """Pass 2 on chunk c of the particles: gather the pair forces, evaluate the wall
-    contacts, integrate."""
+def _wall_chunk(c, nch, P, W, wpairs, tab, f, iv, dt, chunk, scr):
+    """The wall pass on chunk c of the ball-wall candidates: each one's force on its particle
+    into wpairs.wf and its torque (lever arm included) into wpairs.wt."""
     pos = P.pos
     vel = P.vel
     omg = P.omg
-    frc = P.frc
-    trq = P.trq
     rad = P.rad
     mass = P.mass
-    inertia = P.inertia
     mat = P.mat
     fix = P.fix
-    pos_ref = P.pos_ref
-    vel_old = P.vel_old
-    omg_old = P.omg_old
-    fdamp = P.fdamp
     wkind = W.kind
     wgeo = W.geo
     wvel = W.vel
     wmat = W.mat
     wact = W.act
+    q_i = wpairs.i
     q_w = wpairs.w
     q_act = wpairs.act
     q_hist = wpairs.hist
@@ -416,18 +400,13 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
     q_t1 = wpairs.t1
     q_cf = wpairs.cf
     q_wf = wpairs.wf
-    pf = pairs.pf
-    istart = idx.istart
-    jstart = idx.jstart
-    jlist = idx.jlist
-    wstart = idx.wstart
+    q_wt = wpairs.wt
     wcoef = tab.wcoef
     wmu = tab.wmu
     wrng = tab.wrng
     hist_init = tab.hist_init
-    npart = pos.shape[0]
+    npairs = iv[K.I_NWPAIRS]
     t = f[K.F_T]
-    fix_v = (K.FIX_VX, K.FIX_VY, K.FIX_VZ)
     g = scr[c, :abi.N_G]
     out = scr[c, abi.N_G:SCR_C]
     views = _slot_views(scr, c)
@@ -439,6 +418,124 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
     s_normal = 0.0
     s_damp = 0.0
     n_act = 0
+    for k in range(c * npairs // nch, (c + 1) * npairs // nch):
+        for a in range(3):
+            q_wf[k, a] = 0.0
+            q_wt[k, a] = 0.0
+        i = q_i[k]
+        if SINK and fix[i] & K.FIX_REMOVED:
+            continue
+        w = q_w[k]
+        mi = mat[i]
+        mw = wmat[w]
+        ri = rad[i]
+        pz = pos[i, 2] if DIM == 3 else 0.0
+        if wkind[w] == K.WALL_PLANE:  # the common floor, inline (no call)
+            nx, ny, nz = wgeo[w, 3], wgeo[w, 4], wgeo[w, 5]
+            dist = ((pos[i, 0] - wgeo[w, 0]) * nx + (pos[i, 1] - wgeo[w, 1]) * ny
+                    + (pz - wgeo[w, 2]) * nz)
+        else:
+            nx, ny, nz, dist = _wall_normal(wkind[w], wgeo, w, pos[i, 0], pos[i, 1], pz)
+        if wact[w] == 0 or dist >= ri + wrng[mi, mw]:
+            if q_act[k]:
+                q_act[k] = 0
+                set_row(q_hist, k, hist_init)
+                fill_row(q_cf, k, 0.0)
+            continue
+        fresh = q_act[k] == 0
+        if fresh:
+            q_act[k] = 1
+            q_t0[k] = t
+        n_act += 1
+        ax, ay, az, bx, by, bz = _tangent_basis(DIM, nx, ny, nz, q_t1, k, fresh)
+        delta = ri - dist
+        li = ri - 0.5 * delta if LEVER_CONTACT_POINT else ri
+        vx = vel[i, 0] - wvel[w, 0]
+        vy = vel[i, 1] - wvel[w, 1]
+        vz = vel[i, 2] - wvel[w, 2] if DIM == 3 else 0.0
+        if NR == 1:
+            wi = omg[i, 0]
+            _kinematics(g, nx, ny, nz, ax, ay, az, bx, by, bz, vx, vy, vz,
+                        0.0, 0.0, li * wi, 0.0, 0.0, wi)
+        else:
+            _kinematics(g, nx, ny, nz, ax, ay, az, bx, by, bz, vx, vy, vz,
+                        li * omg[i, 0], li * omg[i, 1], li * omg[i, 2],
+                        omg[i, 0], omg[i, 1], omg[i, 2])
+        last, wfx, wfy, wfz, qx, qy, qz = _contact_force(
+            wcoef, mi, mw, last, q_hist, k, g, views, out, delta, ri, mass[i], fresh,
+            wmu[mi, mw], nx, ny, nz, ax, ay, az, bx, by, bz)
+        q_wf[k, 0] = wfx
+        q_wf[k, 1] = wfy
+        if DIM == 3:
+            q_wf[k, 2] = wfz
+        mx, my, mz = 0.0, 0.0, 0.0
+        if ROLLING or TWISTING:
+            mx, my, mz = _slot_torque(out, nx, ny, nz, ax, ay, az, bx, by, bz)
+        if NR == 1:
+            q_wt[k, 0] = -li * qz + mz
+        else:
+            q_wt[k, 0] = -li * qx + mx
+            q_wt[k, 1] = -li * qy + my
+            q_wt[k, 2] = -li * qz + mz
+        s_strain += out[abi.O_U]
+        s_slip += out[abi.O_W_SLIP]
+        s_normal += out[abi.O_W_NORMAL]
+        s_damp += out[abi.O_W_DAMP]
+        if ENERGY:
+            _store_energy_terms(q_cf, k, out, nx, ny, nz, ax, ay, az, bx, by, bz, li, 0.0)
+            q_cf[k, K.CF_FTOT] = wfx
+            q_cf[k, K.CF_FTOT + 1] = wfy
+            q_cf[k, K.CF_FTOT + 2] = wfz
+    chunk[c, S_STRAIN] += s_strain
+    chunk[c, S_SLIP] += s_slip
+    chunk[c, S_NORMAL] += s_normal
+    chunk[c, S_SLOTDAMP] += s_damp
+    chunk[c, S_WCONTACTS] = n_act
+
+
+@njit(cache=True, parallel=PARALLEL)
+def wall_pass(P, W, wpairs, tab, f, iv, dt, chunk, scr):
+    """The wall pass (chunks fixed by the ball-wall candidate count)."""
+    nch = n_chunks(iv[K.I_NWPAIRS])
+    for c in prange(nch):
+        _wall_chunk(c, nch, P, W, wpairs, tab, f, iv, dt, chunk, scr)
+
+
+@njit(**HOT)
+def particle_damping(fv, v, pdc):
+    fd = 0.0
+    if N_PDAMP > 0:
+        fd += pdamp_0(fv, v, pdc[0])
+    if N_PDAMP > 1:
+        fd += pdamp_1(fv, v, pdc[1])
+    return fd
+
+
+@njit(**HOT)
+def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk, scr):
+    """Pass 2 on chunk c of the particles: gather the pair and wall forces, integrate."""
+    pos = P.pos
+    vel = P.vel
+    omg = P.omg
+    frc = P.frc
+    trq = P.trq
+    rad = P.rad
+    mass = P.mass
+    inertia = P.inertia
+    fix = P.fix
+    pos_ref = P.pos_ref
+    vel_old = P.vel_old
+    omg_old = P.omg_old
+    fdamp = P.fdamp
+    q_wf = wpairs.wf
+    q_wt = wpairs.wt
+    pf = pairs.pf
+    istart = idx.istart
+    jstart = idx.jstart
+    jlist = idx.jlist
+    wstart = idx.wstart
+    npart = pos.shape[0]
+    fix_v = (K.FIX_VX, K.FIX_VY, K.FIX_VZ)
     dmax2 = 0.0
     for i in range(c * npart // nch, (c + 1) * npart // nch):
         if SINK and fix[i] & K.FIX_REMOVED:
@@ -499,67 +596,18 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
                         tx += pf[k, PF_M]
                         ty += pf[k, PF_M + 1]
                         tz += pf[k, PF_M + 2]
-        # -- ball-wall contacts of particle i
-        mi = mat[i]
-        pz = pos[i, 2] if DIM == 3 else 0.0
+        # -- ball-wall contacts of particle i (evaluated by the wall pass)
         for k in range(wstart[i], wstart[i + 1]):
-            w = q_w[k]
-            mw = wmat[w]
-            nx, ny, nz, dist = _wall_normal(wkind[w], wgeo, w, pos[i, 0], pos[i, 1], pz)
-            if wact[w] == 0 or dist >= ri + wrng[mi, mw]:
-                fill_row(q_wf, k, 0.0)
-                if q_act[k]:
-                    q_act[k] = 0
-                    set_row(q_hist, k, hist_init)
-                    fill_row(q_cf, k, 0.0)
-                continue
-            fresh = q_act[k] == 0
-            if fresh:
-                q_act[k] = 1
-                q_t0[k] = t
-            n_act += 1
-            ax, ay, az, bx, by, bz = _tangent_basis(DIM, nx, ny, nz, q_t1, k, fresh)
-            delta = ri - dist
-            li = ri - 0.5 * delta if LEVER_CONTACT_POINT else ri
-            vx = vel[i, 0] - wvel[w, 0]
-            vy = vel[i, 1] - wvel[w, 1]
-            vz = vel[i, 2] - wvel[w, 2] if DIM == 3 else 0.0
-            if NR == 1:
-                wi = omg[i, 0]
-                _kinematics(g, nx, ny, nz, ax, ay, az, bx, by, bz, vx, vy, vz,
-                            0.0, 0.0, li * wi, 0.0, 0.0, wi)
-            else:
-                _kinematics(g, nx, ny, nz, ax, ay, az, bx, by, bz, vx, vy, vz,
-                            li * omg[i, 0], li * omg[i, 1], li * omg[i, 2],
-                            omg[i, 0], omg[i, 1], omg[i, 2])
-            last, wfx, wfy, wfz, qx, qy, qz = _contact_force(
-                wcoef, mi, mw, last, q_hist, k, g, views, out, delta, ri, mass[i], fresh,
-                wmu[mi, mw], nx, ny, nz, ax, ay, az, bx, by, bz)
-            q_wf[k, 0] = wfx
-            q_wf[k, 1] = wfy
-            fx += wfx
-            fy += wfy
+            fx += q_wf[k, 0]
+            fy += q_wf[k, 1]
             if DIM == 3:
-                q_wf[k, 2] = wfz
-                fz += wfz
-            mx, my, mz = 0.0, 0.0, 0.0
-            if ROLLING or TWISTING:
-                mx, my, mz = _slot_torque(out, nx, ny, nz, ax, ay, az, bx, by, bz)
+                fz += q_wf[k, 2]
             if NR == 1:
-                tz += -li * qz + mz
+                tz += q_wt[k, 0]
             else:
-                tx += -li * qx + mx
-                ty += -li * qy + my
-                tz += -li * qz + mz
-            s_strain += out[abi.O_U]
-            s_slip += out[abi.O_W_SLIP]
-            s_normal += out[abi.O_W_NORMAL]
-            s_damp += out[abi.O_W_DAMP]
-            if ENERGY:
-                _store_energy_terms(q_cf, k, out, nx, ny, nz, ax, ay, az, bx, by, bz, li, 0.0)
-                q_cf[k, K.CF_FTOT] = wfx
-                q_cf[k, K.CF_FTOT + 1] = wfy
-                q_cf[k, K.CF_FTOT + 2] = wfz
+                tx += q_wt[k, 0]
+                ty += q_wt[k, 1]
+                tz += q_wt[k, 2]
         frc[i, 0] = fx
         frc[i, 1] = fy
         if DIM == 3:
@@ -602,11 +650,6 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
             fill_row(omg, i, 0.0)
             e2 = math.inf
         dmax2 = max(dmax2, e2)
-    chunk[c, S_STRAIN] += s_strain
-    chunk[c, S_SLIP] += s_slip
-    chunk[c, S_NORMAL] += s_normal
-    chunk[c, S_SLOTDAMP] += s_damp
-    chunk[c, S_WCONTACTS] = n_act
     chunk[c, S_DMAX2] = dmax2
 
 
@@ -718,6 +761,7 @@ def run_chunk(n_steps, P, W, pairs, spairs, wpairs, swpairs, idx, tab, pdc, S):
                 return
         fill_2d(chunk, 0.0)
         pair_pass(P, pairs, tab, f, iv, dt, chunk, scr)
+        wall_pass(P, W, wpairs, tab, f, iv, dt, chunk, scr)
         particle_pass(P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk, scr)
         strain = 0.0
         slip = 0.0

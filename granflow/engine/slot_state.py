@@ -21,7 +21,8 @@ def _pairs(cap: int, dim: int, width: int, n_cf: int, npf: int) -> Pairs:
 def _wpairs(cap: int, width: int, n_cf: int) -> WallPairs:
     return WallPairs(i=np.zeros(cap, np.int64), w=np.zeros(cap, np.int64),
                      act=np.zeros(cap, np.int64), hist=np.zeros((cap, width)), t0=np.zeros(cap),
-                     t1=np.zeros((cap, 3)), cf=np.zeros((cap, n_cf)), wf=np.zeros((cap, 3)))
+                     t1=np.zeros((cap, 3)), cf=np.zeros((cap, n_cf)), wf=np.zeros((cap, 3)),
+                     wt=np.zeros((cap, 3)))
 
 
 def _grown(bundle, cap: int):
