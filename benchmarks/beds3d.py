@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 TILE3D = Path(__file__).resolve().parent / "data" / "tile3d.data"
-SIZES3D = {"1k": (1, 1), "10k": (5, 2), "100k": (10, 10)}
+SIZES3D = {"1k": (1, 1), "10k": (5, 2), "100k": (10, 10), "1m": (32, 32)}
 
 # the shared deck's model: contact kn = kt = 5e7 N/m (two 1e8 particle springs in series),
 # friction 0.3, per-unit-mass normal dashpot rate (damping ratio 0.2 for the mean pair)

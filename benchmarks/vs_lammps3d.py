@@ -1,13 +1,14 @@
 """granflow's 3D slot engine and LAMMPS side by side on the 3D benchmark bed, in one invocation.
 
-    python benchmarks/vs_lammps3d.py [--sizes 1k,10k[,100k]] [--steps 2000] [--warmup 500]
+    python benchmarks/vs_lammps3d.py [--sizes 1k,10k[,100k,1m]] [--steps 2000] [--warmup 500]
                                      [--threads 1,2] [--agitated] [--no-lammps]
 
 Both codes run the shared deck's model (``benchmarks/lammps/in.bench_bed3d``: Hooke + shear
 history, contact kn = kt = 5e7 N/m, friction 0.3, per-unit-mass normal dashpot gamma_n =
 2.0555e5 1/s, Coulomb limit on the total normal force, ``fix wall/gran`` floor, gravity along -z,
 dt = 2.5e-7 s, skin 1 mm) from the same bed (``beds3d.py``: 1k = 1x1 tiles, 10k = 5x2,
-100k = 10x10). ``--agitated``: every sphere starts with Gaussian random velocities (sigma 0.5 m/s,
+100k = 10x10, 1m = 32x32 tiles). ``--agitated``: every sphere starts with Gaussian random
+velocities (sigma 0.5 m/s,
 one seed for both codes): a bed in motion, with rebuilds (granflow reads them as v(-dt/2),
 LAMMPS as v(0): half a step's impulse apart, a few % in kinetic energy after the warm-up; and
 the moving bed's contact count is chaotic, hundreds of pairs lie within 10 nm of touching, so
