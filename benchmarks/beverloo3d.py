@@ -93,6 +93,7 @@ def main(argv=None) -> int:
                     help="silo diameter in particle diameters (default: the config's 10)")
     ap.add_argument("--count", type=int, default=None, help="spheres poured (default: the config's)")
     ap.add_argument("--open", type=float, default=None, help="time the plug is removed (s)")
+    ap.add_argument("--figure", default=None, help="save the fit (W^(2/5) against D) here (png)")
     args = ap.parse_args(argv)
     sys.path.insert(0, str(ROOT))
     results = []
@@ -119,7 +120,35 @@ def main(argv=None) -> int:
     c = slope ** 2.5 / (rho_b * math.sqrt(9.81))
     print(f"Beverloo fit: C = {c:.3f} (usual 0.55-0.65), k = {k:.2f} (usual 1.3-2.9), "
           f"rho_b = {rho_b:.0f} kg/m^3 measured")
+    if args.figure:
+        figure(args.figure, results, slope, icpt, c, k, d, rho_b)
+        print(f"figure: {args.figure}")
     return 0
+
+
+def figure(path, results, slope, icpt, c, k, d, rho_b) -> None:
+    """W^(2/5) against D: the measured points (a jammed run drawn at zero) and the fitted
+    line, which crosses zero at D = k d."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.5, 4.0))
+    D = np.array([r[0] for r in results]) / d
+    w = np.array([r[2] if math.isfinite(r[2]) else 0.0 for r in results])
+    ax.plot(D, w ** 0.4, "o", label="granflow, 3D flat-bottomed silo")
+    x = np.linspace(k, D.max() * 1.05, 50)
+    ax.plot(x, slope * x * d + icpt, "-",
+            label=f"Beverloo fit: C = {c:.2f}, k = {k:.2f}\n($\\rho_b$ = {rho_b:.0f} kg/m$^3$)")
+    ax.set_xlabel("orifice diameter D / d")
+    ax.set_ylabel("W$^{2/5}$ (kg/s)$^{2/5}$")
+    ax.set_xlim(0, None)
+    ax.set_ylim(0, None)
+    ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
 
 
 if __name__ == "__main__":
