@@ -56,14 +56,14 @@ def test_driven_wall_follows_its_formula(driver):
         t = sim.time
         # position: the formula's displacement (midpoint-rule error ~ (omega dt)^2 / 24 x_peak
         # plus one step at each velocity jump)
-        want = np.array(cls.displacement(p, t))
+        want = np.array(cls.displacement(p, t))[:2]  # (x, y, z): a 2D run moves in x-y
         n_jumps = sum(1 for j in cls.velocity_jumps(p) if j <= t)
         tol = 1e-9 * vmax + (n_jumps + 1) * vmax * sim.dt
         for seg in range(2):
             assert np.abs(sim.state.wa[seg] - a0[seg] - want).max() <= tol, (t, want)
         # velocity: the formula at the half step the last step used (to the rounding of the
         # accumulated time, t = sum of dt)
-        v = np.array(cls.velocity(t - 0.5 * sim.dt, c))
+        v = np.array(cls.velocity(t - 0.5 * sim.dt, c))[:2]
         for seg in range(2):
             assert sim.state.wvel[seg] == pytest.approx(v, rel=1e-9, abs=1e-12 * vmax)
         if np.abs(v).max() > 0:
@@ -86,14 +86,14 @@ def test_pulsed_velocity_formula():
         s = t - 0.001
         u = s % 0.02
         want = 0.0 if s < 0 or u >= 0.013 else 0.01 * math.cos(w * u)
-        assert cls.velocity(t, c) == pytest.approx((want, 0.0), abs=1e-15)
+        assert cls.velocity(t, c) == pytest.approx((want, 0.0, 0.0), abs=1e-15)
     q = cls.Params(walls=["w"], frequency=50.0, v_peak=0.01, t_on=0.013, t_off=0.007,
                    phase_rule="continuous")
     cq = cls.pack(q)
     for t in np.linspace(0.0, 0.1, 1001):
         u = t % 0.02
         want = 0.0 if u >= 0.013 else 0.01 * math.cos(w * t)
-        assert cls.velocity(t, cq) == pytest.approx((want, 0.0), abs=1e-15)
+        assert cls.velocity(t, cq) == pytest.approx((want, 0.0, 0.0), abs=1e-15)
 
 
 def _settled_bed(lid_driver=None, duration=0.6):
