@@ -120,10 +120,21 @@ def test_set_override_and_bad_override(tmp_path):
     assert "list index" in str(info.value)
 
 
+# a class of bad inputs, listed (a random draw could miss a member, or draw a numeric string
+# such as "1", which is a valid stiffness): non-positive, non-finite, non-numeric
+BAD_STIFFNESS = [0.0, -0.0, -1.0, -1e300, -math.inf, math.inf, math.nan, "inf", "INF", "-inf",
+                 "nan", "1e999", "abc", "", "1 N/m", "1e5,", [1e5], {"kn": 1e5}, None]
+
+
+@pytest.mark.parametrize("kn", BAD_STIFFNESS, ids=repr)
+def test_nonpositive_nonfinite_or_nonnumeric_stiffness_rejected(kn):
+    msg = errors_of(with_("materials.ball.kn", kn))
+    assert "materials.ball.kn" in msg
+
+
 @settings(max_examples=40, deadline=None)
-@given(kn=st.one_of(st.floats(max_value=0.0, allow_nan=False), st.just(math.nan),
-                    st.text(min_size=1, max_size=5)))
-def test_nonpositive_or_nonnumeric_stiffness_always_rejected(kn):
+@given(kn=st.floats(max_value=0.0, allow_nan=False))
+def test_nonpositive_stiffness_always_rejected(kn):
     msg = errors_of(with_("materials.ball.kn", kn))
     assert "materials.ball.kn" in msg
 

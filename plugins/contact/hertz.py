@@ -37,7 +37,7 @@ H_FS, H_KS = range(2)
 
 
 class HertzMaterial(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
     shear_modulus: float = Field(gt=0, description="shear modulus G",
                                  json_schema_extra={"unit": "Pa"})
     poisson_ratio: float = Field(ge=0, lt=0.5, description="Poisson's ratio nu",

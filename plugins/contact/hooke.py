@@ -26,7 +26,7 @@ H_FS = 0  # history column: shear force along the tangent
 
 
 class HookeMaterial(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
     kn: float = Field(gt=0, description="particle normal stiffness", json_schema_extra={"unit": "N/m"})
     ks: float = Field(ge=0, description="particle shear stiffness (0: no shear spring, no friction)",
                       json_schema_extra={"unit": "N/m"})

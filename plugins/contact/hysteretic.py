@@ -51,7 +51,7 @@ KL, KU, KS, NOTENSION, COULOMB_WITH_DASHPOT, DAMP_WHILE_SLIDING = range(6)
 class HystereticMaterial(BaseModel):
     """Either kn_load and kn_unload, or hys_knm and hys_dampn (ITASCA), plus ks."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
     kn_load: float | None = Field(None, gt=0, description="particle normal stiffness on loading",
                                   json_schema_extra={"unit": "N/m"})
     kn_unload: float | None = Field(None, gt=0,

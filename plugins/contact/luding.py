@@ -59,7 +59,7 @@ K1, K2, KC, KS, KP, PHI_F, F0, COULOMB_WITH_DASHPOT, DAMP_WHILE_SLIDING = range(
 
 
 class LudingMaterial(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
     k1: float = Field(gt=0, description="particle loading (plastic) stiffness",
                       json_schema_extra={"unit": "N/m"})
     k2: float = Field(gt=0, description="particle un-/reloading (elastic) stiffness, >= k1; "
