@@ -303,8 +303,9 @@ def run_experiment(cfg, out_path: str | Path | None = None, echo=print,
          f"steps/s overall); kernel {sim.wall_seconds:.2f} s ({rate:.3g} steps/s, "
          f"{rate * len(st.pos):.3g} particle-steps/s on {sim.threads} thread(s))")
     if measured["run.removed"]:
-        echo(f"  {measured['run.removed']:.0f} particles fell below domain.sink_y = "
-             f"{cfg.domain.sink_y:g} m and were removed")
+        key = "sink_z" if cfg.domain.sink_z is not None else "sink_y"
+        echo(f"  {measured['run.removed']:.0f} particles fell below domain.{key} = "
+             f"{cfg.domain.sink:g} m and were removed")
     if sim.stop_reason is not None:
         echo(f"  stopped before the time limit: {sim.stop_reason}")
     elif any(getattr(d.params, "stop_below", None) is not None for d in sim.diagnostics):

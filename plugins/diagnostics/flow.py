@@ -80,6 +80,7 @@ class Flow(Diagnostic):
         super().__init__(params, sim)
         self.interval_steps = params.steps(sim.dt, max(1, round(DEFAULT_EVERY / sim.dt)))
         n = len(sim.state.pos)
+        self.axis = "z" if sim.state.pos.shape[1] == 3 else "y"  # the line's axis, for reports
         self.countable = np.zeros(n, bool)  # config order
         self.counted = np.zeros(n, bool)
         self.t_cross = np.full(n, np.nan)
@@ -123,7 +124,8 @@ class Flow(Diagnostic):
                 and self.counted[self.countable].all()):
             self.stop_requested = True
             sim.request_stop(f"{self.params.name}: all {int(self.countable.sum())} particles "
-                             f"that started above y = {self.params.line_y:g} m have crossed it "
+                             f"that started above {self.axis} = {self.params.line_y:g} m have "
+                             "crossed it "
                              f"(t = {t:.6g} s)")
         elif self.params.stop_when_idle is not None:
             crossed = self.t_cross[self.counted]
@@ -184,7 +186,7 @@ class Flow(Diagnostic):
     def report(self):
         m = {k.split(".", 1)[1]: v for k, v in self.measured().items()}
         line = (f"{self.params.name}: {int(m['total'])} of {int(m['countable'])} particles "
-                f"({m['mass_total']:.4g} kg) crossed y = {self.params.line_y:g} m")
+                f"({m['mass_total']:.4g} kg) crossed {self.axis} = {self.params.line_y:g} m")
         if m["total"] > 0:
             line += f"; mean rate {m['mean_rate']:.4g} 1/s ({m['mean_mass_rate']:.4g} kg/s)"
         times = [f"{k} {m[k]:.4g} s" for k in ("t_50", "t_90", "t_all") if math.isfinite(m[k])]
