@@ -128,6 +128,26 @@ def _contact_slots(table, mi, mj, last, hist, k, g, views, out):
 
 
 @njit(inline="always", **HOT)
+def _contact_ends(act, hist, cf, k, hist_init):
+    """Candidate k is not touching: an active contact ends, its history back to the initial
+    row and its stored energy terms cleared (ball-ball and ball-wall alike)."""
+    if act[k]:
+        act[k] = 0
+        set_row(hist, k, hist_init)
+        fill_row(cf, k, 0.0)
+
+
+@njit(inline="always", **HOT)
+def _contact_starts(act, t0, k, t):
+    """Candidate k is touching: whether the contact is new (then marked active, born at t)."""
+    fresh = act[k] == 0
+    if fresh:
+        act[k] = 1
+        t0[k] = t
+    return fresh
+
+
+@njit(inline="always", **HOT)
 def _contact_force(table, mi, mj, last, hist, k, g, views, out, delta, r_eff, m_eff, fresh, mu,
                    nx, ny, nz, ax, ay, az, bx, by, bz):
     """One contact's slots given its overlap (m), effective radius (m) and mass (kg), whether
@@ -235,19 +255,13 @@ def _pair_chunk(c, nch, P, pairs, tab, f, iv, dt, chunk, scr):
             if not DIRECT:
                 for col in range(NPF):  # a constant width: plain stores, no memset call
                     p_pf[k, col] = 0.0
-            if p_act[k]:
-                p_act[k] = 0
-                set_row(p_hist, k, hist_init)
-                fill_row(p_cf, k, 0.0)
+            _contact_ends(p_act, p_hist, p_cf, k, hist_init)
             continue
         dist = math.sqrt(d2)
         nx = dx / dist
         ny = dy / dist
         nz = dz / dist
-        fresh = p_act[k] == 0
-        if fresh:
-            p_act[k] = 1
-            p_t0[k] = t
+        fresh = _contact_starts(p_act, p_t0, k, t)
         n_act += 1
         ax, ay, az, bx, by, bz = _tangent_basis(DIM, nx, ny, nz, p_t1, k, fresh)
         delta = rsum - dist
@@ -437,15 +451,9 @@ def _wall_chunk(c, nch, P, W, wpairs, tab, f, iv, dt, chunk, scr):
         else:
             nx, ny, nz, dist = _wall_normal(wkind[w], wgeo, w, pos[i, 0], pos[i, 1], pz)
         if wact[w] == 0 or dist >= ri + wrng[mi, mw]:
-            if q_act[k]:
-                q_act[k] = 0
-                set_row(q_hist, k, hist_init)
-                fill_row(q_cf, k, 0.0)
+            _contact_ends(q_act, q_hist, q_cf, k, hist_init)
             continue
-        fresh = q_act[k] == 0
-        if fresh:
-            q_act[k] = 1
-            q_t0[k] = t
+        fresh = _contact_starts(q_act, q_t0, k, t)
         n_act += 1
         ax, ay, az, bx, by, bz = _tangent_basis(DIM, nx, ny, nz, q_t1, k, fresh)
         delta = ri - dist
