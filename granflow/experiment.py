@@ -141,7 +141,7 @@ def final_state(sim: Simulation) -> dict[str, float]:
 
 
 def evaluate_checks(sim: Simulation, measured: dict[str, float]) -> list[CheckResult]:
-    names = dict(sim.cfg.model_dump(mode="json"))
+    names = dict(sim.cfg.as_written().model_dump(mode="json"))
     names["derived"] = derived_values(sim)
     results = []
     for c in sim.cfg.checks:
@@ -204,12 +204,11 @@ def build_simulation(cfg, registry=None, restore=None) -> Simulation:
     passed in (the engine reads no files); ``restore``, a loaded checkpoint of this config,
     continues that run instead. A config with ``contact`` (sub-model slots) runs on the slot
     engine (``SlotSimulation``, 2D or 3D)."""
-    if cfg.contact is not None:
-        return SlotSimulation(cfg, registry=registry, restore=restore)
     start = None
     if cfg.start_from is not None and restore is None:
         start = checkpoint.load(cfg.start_from.checkpoint)
-    return Simulation(cfg, registry=registry, restore=restore, start=start)
+    engine = SlotSimulation if cfg.contact is not None else Simulation
+    return engine(cfg, registry=registry, restore=restore, start=start)
 
 
 def run_experiment(cfg, out_path: str | Path | None = None, echo=print,

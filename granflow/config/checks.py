@@ -33,7 +33,7 @@ class _EveryIndex:
 
 def placeholder_names(cfg) -> dict:
     """The names a check expression sees, with placeholder derived values."""
-    names = dict(cfg.model_dump(mode="json"))
+    names = dict(cfg.as_written().model_dump(mode="json"))
     per = [1.0] * len(cfg.particles) if cfg.particles else _EveryIndex()
     names["derived"] = {**{k: per for k in PER_PARTICLE}, **{k: 1.0 for k in SCALARS}}
     return names

@@ -377,8 +377,35 @@ def format_errors(exc: ValidationError, model: type[BaseModel], data: dict,
     return lines
 
 
-def validate(raw: dict, source: str = "config"):
-    """Validate a raw mapping into a RunConfig, or raise ConfigError listing every problem."""
+def validate(raw: dict, source: str = "config", preset: bool = True):
+    """Validate a raw mapping into a RunConfig, or raise ConfigError listing every problem.
+
+    A 2D config that gives its law in the short form (``contact_model:`` + ``damping:``) is
+    checked as written, then, with ``preset``, translated into sub-model slots
+    (``granflow.config.presets``) where the translation is exact: the slot config is returned
+    and keeps the written one (``cfg.as_written()``). Where it is not exact the written config
+    is returned, to run on the whole-law engine, with the reason in ``cfg._preset_note``."""
+    cfg = _validate(raw, source)
+    if not preset or cfg.contact_model is None:
+        return cfg
+    from granflow.config.presets import slots_from_whole_law
+
+    try:
+        translated = slots_from_whole_law(raw)
+    except ValueError as exc:
+        cfg._preset_note = str(exc)
+        return cfg
+    try:
+        slots = _validate(translated, source, checks=False)  # checks: on the written form
+    except ConfigError as exc:
+        cfg._preset_note = ("its translation into slots is not valid: "
+                            + "; ".join(exc.problems))
+        return cfg
+    slots._written_as = cfg
+    return slots
+
+
+def _validate(raw: dict, source: str, checks: bool = True):
     model = config_model()
     try:
         cfg = model.model_validate(raw)
@@ -391,7 +418,7 @@ def validate(raw: dict, source: str = "config"):
             problems.append(missing)
         raise ConfigError(problems, source) from None
     problems = (check_initial_overlaps(cfg) + placement_problems(cfg)
-                + check_problems(cfg, get_registry()))
+                + (check_problems(cfg, get_registry()) if checks else []))
     if problems:
         raise ConfigError(problems, source)
     return cfg

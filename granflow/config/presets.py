@@ -12,7 +12,8 @@ one of granflow's built-in whole laws. The mapping table and the gaps: docs/slot
 "The short form as a preset". Conventions (PFC: Coulomb limit on the spring force, the shear
 dashpot off while sliding, full-radius lever arms): docs/physics.md.
 
-Nothing here switches a config or the CLI to the slot engine; the function only translates.
+``granflow.config.validate`` applies the translation to every short-form config it can
+translate exactly; the others stay on the whole-law engine.
 """
 from __future__ import annotations
 
@@ -164,7 +165,7 @@ def whole_law_auto_dt(raw: dict) -> float:
     from granflow.engine.simulation import set_mass_and_inertia
     from granflow.plugin_api.registry import get_registry
 
-    cfg = validate(copy.deepcopy(raw))
+    cfg = validate(copy.deepcopy(raw), preset=False)
     if not cfg.particles:
         raise ValueError("integration.dt: 'auto' is resolved from listed particles; with "
                          "generate or start_from give dt in seconds")

@@ -14,7 +14,15 @@ import math
 from functools import lru_cache
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PrivateAttr,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from granflow.geometry.generate import GenerateSpec
 from granflow.geometry.mesh import mesh_triangles
@@ -362,6 +370,17 @@ def _build(registry: Registry) -> type[BaseModel]:
         threads: Integer | None = Field(None, gt=0, description="numba threads (default: all cores)")
         checks: list[Check] = Field(default_factory=list)
 
+        # a config written with the short form `contact_model:` and run as slots keeps the
+        # config as written here (check expressions and the whole-law engine read it), and a
+        # short-form config that stays on the whole-law engine keeps why (loader.validate)
+        _written_as: Any = PrivateAttr(None)
+        _preset_note: str | None = PrivateAttr(None)
+
+        def as_written(self):
+            """The config as the user wrote it: the whole-law form of a config translated
+            into slots by the ``contact_model`` preset, else this config."""
+            return self._written_as if self._written_as is not None else self
+
         def all_walls(self) -> list[Wall]:
             """The geometry builder's walls, then the config's own."""
             built = [Wall(**w) for w in self.geometry.walls()] if self.geometry else []
@@ -408,19 +427,7 @@ def _build(registry: Registry) -> type[BaseModel]:
             source = particle_source_problem([k for k in PARTICLE_SOURCES if getattr(self, k)])
             if source:
                 problems.append(source)
-            if self.generate is not None:
-                g = self.generate
-                if g.material not in self.materials:
-                    problems.append(f"generate.material: unknown material '{g.material}'"
-                                    f"{did_you_mean(g.material, list(self.materials))} "
-                                    f"(defined: {', '.join(sorted(self.materials))})")
-                regions = self.geometry.regions() if self.geometry else {}
-                for where, r in [("region", g.region)] + [(f"exclude.{k}", e)
-                                                         for k, e in enumerate(g.exclude)]:
-                    if isinstance(r, str) and r not in regions:
-                        problems.append(f"generate.{where}: unknown region '{r}' (the geometry "
-                                        f"defines: {', '.join(regions) or 'none'}; or give "
-                                        "polygon points)")
+            problems += _generate_problems(self)
             problems += _dimension_problems(self)
             for name, mat in self.materials.items():
                 try:
@@ -437,34 +444,7 @@ def _build(registry: Registry) -> type[BaseModel]:
                 elif self.materials[p.material].density is None:
                     problems.append(f"materials.{p.material}.density: required, particle {k} "
                                     "uses this material")
-            ids = set()
-            n_built = len(self.geometry.walls()) if self.geometry else 0
-            for k, w in enumerate(self.all_walls()):
-                where = f"walls.{k - n_built}" if k >= n_built else f"geometry (wall '{w.id}')"
-                if w.material not in self.materials:
-                    problems.append(f"{where}.material: unknown material '{w.material}'"
-                                    f"{did_you_mean(w.material, mats)} (defined: {', '.join(mats)})")
-                if w.id in ids:
-                    problems.append(f"{where}.id: duplicate wall id '{w.id}'")
-                ids.add(w.id)
-            groups = self.wall_groups()
-            for g, members in groups.items():
-                if g in ids and g not in members:
-                    problems.append(f"wall group '{g}' has the name of wall '{g}', which is not "
-                                    "in it; rename one")
-            driven: dict[str, int] = {}
-            problems += driver_dimension_problems(self)
-            for k, d in enumerate(self.wall_drivers):
-                try:
-                    resolved = self.resolve_walls(d.walls)
-                except ValueError as exc:
-                    problems.append(f"wall_drivers.{k}.walls: {exc}")
-                    continue
-                for wid in resolved:
-                    if wid in driven:
-                        problems.append(f"wall_drivers.{k}.walls: wall '{wid}' is already driven "
-                                        f"by wall_drivers.{driven[wid]}")
-                    driven[wid] = k
+            problems += _wall_problems(self) + driver_dimension_problems(self)
             for k, e in enumerate(self.events):
                 try:
                     self.resolve_walls(e.remove)
@@ -477,6 +457,60 @@ def _build(registry: Registry) -> type[BaseModel]:
             return self
 
     return RunConfig
+
+
+def _generate_problems(cfg) -> list[str]:
+    """generate (2D): its material and the geometry regions it names."""
+    g = cfg.generate
+    if g is None:
+        return []
+    problems = []
+    if g.material not in cfg.materials:
+        problems.append(f"generate.material: unknown material '{g.material}'"
+                        f"{did_you_mean(g.material, list(cfg.materials))} "
+                        f"(defined: {', '.join(sorted(cfg.materials))})")
+    regions = cfg.geometry.regions() if cfg.geometry else {}
+    for where, r in [("region", g.region)] + [(f"exclude.{k}", e)
+                                             for k, e in enumerate(g.exclude)]:
+        if isinstance(r, str) and r not in regions:
+            problems.append(f"generate.{where}: unknown region '{r}' (the geometry "
+                            f"defines: {', '.join(regions) or 'none'}; or give "
+                            "polygon points)")
+    return problems
+
+
+def _wall_problems(cfg) -> list[str]:
+    """Every wall (a geometry builder's, then the config's own): its material, unique ids,
+    groups not named like a wall outside them, each wall driven by one driver at most."""
+    problems = []
+    mats = sorted(cfg.materials)
+    ids = set()
+    n_built = len(cfg.geometry.walls()) if cfg.geometry else 0
+    for k, w in enumerate(cfg.all_walls()):
+        where = f"walls.{k - n_built}" if k >= n_built else f"geometry (wall '{w.id}')"
+        if w.material not in cfg.materials:
+            problems.append(f"{where}.material: unknown material '{w.material}'"
+                            f"{did_you_mean(w.material, mats)} (defined: {', '.join(mats)})")
+        if w.id in ids:
+            problems.append(f"{where}.id: duplicate wall id '{w.id}'")
+        ids.add(w.id)
+    for g, members in cfg.wall_groups().items():
+        if g in ids and g not in members:
+            problems.append(f"wall group '{g}' has the name of wall '{g}', which is not "
+                            "in it; rename one")
+    driven: dict[str, int] = {}
+    for k, d in enumerate(cfg.wall_drivers):
+        try:
+            resolved = cfg.resolve_walls(d.walls)
+        except ValueError as exc:
+            problems.append(f"wall_drivers.{k}.walls: {exc}")
+            continue
+        for wid in resolved:
+            if wid in driven:
+                problems.append(f"wall_drivers.{k}.walls: wall '{wid}' is already driven "
+                                f"by wall_drivers.{driven[wid]}")
+            driven[wid] = k
+    return problems
 
 
 class _SlotOptions(Strict):
@@ -574,21 +608,18 @@ def _slot_problems(cfg, registry: Registry) -> list[str]:
                             f"{did_you_mean(p.material, mats)} (defined: {', '.join(mats)})")
         elif cfg.materials[p.material].density is None:
             problems.append(f"materials.{p.material}.density: required, particle {k} uses it")
-    ids = set()
-    for k, w in enumerate(cfg.walls):
-        if w.material not in cfg.materials:
-            problems.append(f"walls.{k}.material: unknown material '{w.material}'"
-                            f"{did_you_mean(w.material, mats)} (defined: {', '.join(mats)})")
-        if w.id in ids:
-            problems.append(f"walls.{k}.id: duplicate wall id '{w.id}'")
-        ids.add(w.id)
+    problems += _wall_problems(cfg)
     source = particle_source_problem([k for k in PARTICLE_SOURCES if getattr(cfg, k)])
     if source:
         problems.append(source)
-    if cfg.generate is not None or cfg.start_from is not None or cfg.geometry is not None:
-        problems.append("generate, start_from and geometry are not available with `contact` "
-                        "slots yet: give particles one by one or pack them (3D), and walls "
-                        "one by one")
+    if cfg.dimension != 2:
+        if cfg.generate is not None:
+            problems.append("generate: 2D only (in 3D use pack)")
+        if cfg.geometry is not None:
+            problems.append(f"geometry: the '{cfg.geometry.kind}' builder makes 2D walls; in "
+                            "3D give the walls (plane, cylinder, annulus, cone, mesh, ...)")
+    else:
+        problems += _generate_problems(cfg)
     if cfg.pack is not None:
         if cfg.dimension != 3:
             problems.append("pack: 3D only (in 2D use generate)")

@@ -53,8 +53,10 @@ FIX_ALL = 31
 
 # Pairs.cf (stored when energy bookkeeping or contact events are on): normal (3), dashpot
 # force on i (3, global), lever arms of i and j (m), the last time the total normal force was
-# positive (s, for the contact events); WallPairs.cf: normal (3), dashpot force (3), lever of
-# i, -, the total force on i (3), and that time (s)
+# positive (s, for the contact events), the total contact force on i (3, N: stored when a
+# diagnostic asks for contact forces); WallPairs.cf: normal (3), dashpot force (3), lever of
+# i, -, the total force on i (3), and that time (s). The ball-wall force is also in
+# WallPairs.wf, always.
 CF_N = 0
 CF_FD = 3
 CF_LI = 6
@@ -62,7 +64,8 @@ CF_LJ = 7
 CF_FTOT = 8
 CF_TF_PAIR = 8
 CF_TF_WALL = 11
-N_CF_PAIR = 9
+CF_F = 9
+N_CF_PAIR = 12
 N_CF_WALL = 12
 
 # energy accumulators (J): works reported time-centred (acc - last/2), as in engine/energy.py

@@ -73,6 +73,7 @@ LEVER_CONTACT_POINT = False  # torque lever R - delta/2 (LAMMPS); False: R (PFC)
 SINK = False                # particles below F_SINK (last axis) are removed
 WALL_EVENTS = False         # walls are removed at their t_remove
 EVENTS = False              # contact creations and deletions are recorded (Scalars.ev; serial)
+FORCES = False              # each contact's total force on i is stored (Pairs.cf[:, CF_F:])
 N_PDAMP = 0                 # particle-damping schemes (pdamp_0, pdamp_1)
 N_DRIVERS = 0               # wall-driver kinds (driver_0 .. driver_3)
 FEEDBACK_0 = False          # driver place k reads its walls' forces (e.g. a servo)
@@ -380,6 +381,10 @@ def _pair_chunk(c, nch, P, pairs, idx, tab, f, iv, ev, dt, chunk):
                 _store_energy_terms(p_cf, k, out, nx, ny, nz, ax, ay, az, bx, by, bz, li, lj)
             if EVENTS and out[abi.O_FN] + out[abi.O_FN_DAMP] > 0.0:
                 p_cf[k, K.CF_TF_PAIR] = t
+            if FORCES:
+                p_cf[k, K.CF_F] = fx
+                p_cf[k, K.CF_F + 1] = fy
+                p_cf[k, K.CF_F + 2] = fz
         # i's own sum: after the contributions where i is second (earlier pairs: one thread,
         # or pass 2's gather), the same association for any thread count
         if DIRECT:

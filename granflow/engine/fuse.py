@@ -41,6 +41,7 @@ class SlotSelection:
     sink: bool = False
     wall_events: bool = False
     events: bool = False                            # contact events recorded (serial)
+    forces: bool = False                            # each contact's force stored (Pairs.cf)
     coef_offsets: tuple = ()                        # (start, stop) per slot, SLOTS order
     hist_offsets: tuple = ()
     parallel: bool = True
@@ -52,6 +53,7 @@ class SlotSelection:
         flags = [n for n, on in (("energy", self.energy), ("sink", self.sink),
                                  ("wall events", self.wall_events),
                                  ("contact events", self.events),
+                                 ("contact forces", self.forces),
                                  ("contact-point lever", self.lever_contact_point)) if on]
         return f"{self.dim}D " + " + ".join(parts) + (f" [{', '.join(flags)}]" if flags else "")
 
@@ -105,6 +107,7 @@ def selection_block(sel: SlotSelection) -> str:
         "NEED_A": sel.need_a, "NORMAL_SETS_FNCRIT": sel.normal_sets_fncrit,
         "FNCRIT_TOTAL": sel.fncrit_total, "LEVER_CONTACT_POINT": sel.lever_contact_point,
         "SINK": sel.sink, "WALL_EVENTS": sel.wall_events, "EVENTS": sel.events,
+        "FORCES": sel.forces,
         "N_PDAMP": len(sel.particle_dampings), "N_DRIVERS": len(sel.wall_drivers),
         **{f"FEEDBACK_{k}": k < len(sel.wall_drivers)
            and bool(getattr(sel.wall_drivers[k], "feedback", False)) for k in range(MAX_DRIVERS)},

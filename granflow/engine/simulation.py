@@ -134,6 +134,7 @@ class Simulation:
     """
 
     def __init__(self, cfg, registry: Registry | None = None, restore=None, start=None):
+        cfg = cfg.as_written()  # a short-form config translated into slots: its written form
         self.cfg = cfg
         self.registry = registry or get_registry()
         reg = self.registry
@@ -148,7 +149,8 @@ class Simulation:
             if c not in driver_classes:
                 driver_classes.append(c)
         diag_classes = [reg.get("diagnostic", d.kind) for d in cfg.diagnostics]
-        needs = set().union(*[c.requires for c in diag_classes]) if diag_classes else set()
+        needs = set().union(*[c.capabilities(p) for c, p in zip(diag_classes, cfg.diagnostics,
+                                                                  strict=True)])
         self.selection = codegen.Selection(
             contact_model=self.law,
             dashpots=tuple(c for c, _ in self.dashpots),
@@ -573,6 +575,26 @@ class Simulation:
         self.drain_events()
 
     # -- read-outs ----------------------------------------------------------------------------
+    def wall_forces(self) -> np.ndarray:
+        """(segments, 2): the particles' force on each wall segment at the last force
+        evaluation (N)."""
+        return self.state.wfrc
+
+    def contact_network(self) -> dict[str, np.ndarray]:
+        """The active contacts at the last force evaluation, particles by slot: ball-ball
+        ``i``, ``j``, ``shift`` (m: j's periodic image is at pos[j] + shift) and ``force``
+        (N, on i); ball-wall ``wall_i``, ``wall_row`` (segment) and ``wall_force`` (N, on the
+        particle)."""
+        st = self.state
+        n = int(st.sim_i[I_NPAIRS])
+        nw = int(st.sim_i[I_NWPAIRS])
+        act = st.pairs["act"][:n] != 0
+        wact = st.wpairs["act"][:nw] != 0
+        return {"i": st.pairs["i"][:n][act], "j": st.pairs["j"][:n][act],
+                "shift": st.pairs["sh"][:n][act], "force": st.pf[:n, 0:2][act],
+                "wall_i": st.wpairs["i"][:nw][wact], "wall_row": st.wpairs["w"][:nw][wact],
+                "wall_force": st.wf[:nw, 0:2][wact]}
+
     def energies(self) -> dict[str, float]:
         """Energy terms (J) at the last force evaluation, time-centred (see engine/energy.py)."""
         st = self.state

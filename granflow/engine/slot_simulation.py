@@ -112,7 +112,20 @@ class SlotSimulation:
     in_config_order = Simulation.in_config_order
     _thread_count = Simulation._thread_count
 
-    def __init__(self, cfg, registry: Registry | None = None, restore=None):
+    def __init__(self, cfg, registry: Registry | None = None, restore=None, start=None):
+        """``restore``: a loaded checkpoint of this same config, to continue bit for bit.
+        ``start``: the loaded checkpoint named by the config's ``start_from`` (particles,
+        contacts and walls of another run; ``granflow.experiment.build_simulation`` loads it).
+        The engine reads no files: a saved state is any object with
+        ``particle_arrays(material_index)`` and ``adopt(sim, full)``."""
+        if start is not None and cfg.start_from is None:
+            raise ValueError("start= is the loaded checkpoint of the config's start_from, but "
+                             "this config has no start_from")
+        if restore is None and cfg.start_from is not None and start is None:
+            raise ValueError(f"the config starts from {cfg.start_from.checkpoint}: pass it, "
+                             "loaded (granflow.io.checkpoint.load), as start=, or build the "
+                             "run with granflow.experiment.build_simulation(cfg)")
+        saved = restore if restore is not None else start
         self.cfg = cfg
         self.registry = reg = registry or get_registry()
         self.dim = dim = cfg.dimension
@@ -129,9 +142,11 @@ class SlotSimulation:
             self.slot_params[slot] = p
         self.particle_dampings = [(reg.get("damping", d.kind), d) for d in cfg.damping]
         diag_classes = [reg.get("diagnostic", d.kind) for d in cfg.diagnostics]
-        needs = set().union(*[c.requires for c in diag_classes]) if diag_classes else set()
+        needs = set().union(*[c.capabilities(p) for c, p in zip(diag_classes, cfg.diagnostics,
+                                                                  strict=True)])
         self.material_names = list(cfg.materials)
-        walls = list(cfg.walls)
+        walls = cfg.all_walls()  # a geometry builder's walls, then the config's own
+        self.regions = cfg.geometry.regions() if cfg.geometry is not None else {}
         self.wall_ids: list[str] = []
         rows = []
         for w in walls:
@@ -146,6 +161,7 @@ class SlotSimulation:
                 self.driver_classes.append(c)
         energy = "energy" in needs
         events = "contact_events" in needs
+        forces = "contact_forces" in needs
         wall_events = any(w.remove_at is not None for w in walls) or bool(cfg.events)
         provides = set().union(*[c.provides for c in self.submodels.values()])
         requires = set().union(*[c.requires for c in self.submodels.values()])
@@ -159,14 +175,15 @@ class SlotSimulation:
             fncrit_total=spec.fn_crit == "total",
             lever_contact_point=spec.lever_arm == "contact_point",
             sink=cfg.domain.sink is not None, wall_events=wall_events, events=events,
+            forces=forces,
             coef_offsets=self.coef_offsets, hist_offsets=self.hist_offsets)
-        self.generation = None  # the PackResult when particles were packed
-        particles = self._particle_arrays()
+        self.generation = None  # the PackResult (3D) or GenerationResult (2D), if any
+        particles = self._particle_arrays(saved)
         n = len(particles["rad"])
         self.state = SlotState(n, len(rows), dim, self.hist_width, energy,
                                len(self.material_names), self.coef_width,
                                max([len(c.pack(p)) for c, p in self.particle_dampings] + [1]),
-                               events=events)
+                               events=events, forces=forces)
         self._build_particles(particles)
         self._build_walls(rows, cfg.events)
         self._build_tables()
@@ -192,8 +209,8 @@ class SlotSimulation:
         self.started = False
         self.next_sample: list[int | None] = []
         self.diagnostics = [c(p, self) for c, p in zip(diag_classes, cfg.diagnostics, strict=True)]
-        if restore is not None:  # a loaded checkpoint of this config: continue that run
-            restore.adopt(self, full=True)
+        if saved is not None:  # continue that run (restore), or take its contacts (start)
+            saved.adopt(self, full=restore is not None)
             # saved by a run with another thread count: the pair force rows are scratch
             self.state.set_pair_force_width(fuse.pair_force_width(self.selection))
 
@@ -233,13 +250,26 @@ class SlotSimulation:
         self.coef_width = c0
         self.hist_width = h0
 
-    def _particle_arrays(self) -> dict[str, np.ndarray]:
+    def _particle_arrays(self, saved=None) -> dict[str, np.ndarray]:
         """Positions, velocities, spins, radii, materials and fixity bits from the config's
-        particle list or its packing (3D)."""
+        particle list, its packing (3D), its generation (2D) or a saved state (in its slot
+        order)."""
         cfg = self.cfg
         dim = self.dim
         index = {n: k for k, n in enumerate(self.material_names)}
         nr = 1 if dim == 2 else 3
+        if saved is not None:
+            pa = saved.particle_arrays(index)
+            return {**pa, "omg": np.asarray(pa["omg"], float).reshape(len(pa["rad"]), nr)}
+        if cfg.generate is not None:
+            from granflow.geometry.generate import generate
+
+            g = self.generation = generate(cfg.generate, self.regions)
+            n = len(g.x)
+            return {"pos": np.column_stack([g.x, g.y]), "vel": np.zeros((n, 2)),
+                    "omg": np.zeros((n, 1)), "rad": np.asarray(g.r_final, float),
+                    "mat": np.full(n, index[cfg.generate.material], np.int64),
+                    "fix": np.zeros(n, np.int64)}
         if cfg.pack is not None:
             from granflow.geometry.pack3d import pack
 
@@ -524,6 +554,45 @@ class SlotSimulation:
                 d.on_events(self, batch)
 
     # -- read-outs ----------------------------------------------------------------------------
+    def wall_names(self) -> list[str]:
+        """Wall ids, then wall group names."""
+        return list(dict.fromkeys(self.wall_ids)) + sorted(self.cfg.wall_groups())
+
+    def segments_of(self, name: str) -> np.ndarray:
+        """Rows of bundle W (a 2D wall's segments, a 3D wall's primitives) of a wall group,
+        or else of a wall id (as the config resolves them)."""
+        try:
+            ids = set(self.cfg.resolve_walls([name]))
+        except ValueError:
+            raise ValueError(f"unknown wall or group '{name}' (known: "
+                             f"{', '.join(self.wall_names()) or 'none'})") from None
+        return np.array([k for k, w in enumerate(self.wall_ids) if w in ids], np.int64)
+
+    def wall_forces(self) -> np.ndarray:
+        """(rows of W, D): the particles' force on each wall row at the last force evaluation
+        (N)."""
+        return self.state.W.frc[:, : self.dim]
+
+    def contact_network(self) -> dict[str, np.ndarray]:
+        """The active contacts at the last force evaluation, particles by slot: ball-ball
+        ``i``, ``j`` (i < j), ``shift`` (D, m: j's periodic image is at pos[j] + shift) and
+        ``force`` (D, N, on i; -force on j); ball-wall ``wall_i``, ``wall_row`` (row of bundle
+        W) and ``wall_force`` (D, N, on the particle). Ball-ball forces are stored only for a
+        diagnostic that ``requires`` "contact_forces"."""
+        st = self.state
+        n = int(st.S.i[K.I_NPAIRS])
+        nw = int(st.S.i[K.I_NWPAIRS])
+        if not self.selection.forces:
+            raise RuntimeError("contact forces are stored only for a diagnostic that "
+                               "requires 'contact_forces'")
+        act = st.pairs.act[:n] != 0
+        wact = st.wpairs.act[:nw] != 0
+        return {"i": st.pairs.i[:n][act], "j": st.pairs.j[:n][act],
+                "shift": st.pairs.sh[:n][act],
+                "force": st.pairs.cf[:n, K.CF_F:K.CF_F + self.dim][act],
+                "wall_i": st.wpairs.i[:nw][wact], "wall_row": st.wpairs.w[:nw][wact],
+                "wall_force": st.wpairs.wf[:nw, : self.dim][wact]}
+
     def energies(self) -> dict[str, float]:
         """Energy terms (J) at the last force evaluation, time-centred (docs/physics.md)."""
         S = self.state.S

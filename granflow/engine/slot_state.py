@@ -34,16 +34,21 @@ def _grown(bundle, cap: int):
     return type(bundle)(**fields)
 
 
+# 2D segment end points a and b in a wall's geometry row, and the active flag
+_SEGMENT_VIEWS = {"wa": slice(0, 2), "wb": slice(3, 5), "wact": None}
+
+
 class SlotState:
     """Every array the fused cycle works on, grouped into the bundles it takes."""
 
     def __init__(self, n: int, n_walls: int, dim: int, width: int, energy: bool, n_mat: int,
-                 coef_width: int, n_pdamp_cols: int = 1, events: bool = False):
+                 coef_width: int, n_pdamp_cols: int = 1, events: bool = False,
+                 forces: bool = False):
         self.dim = dim
         self.nr = nr = 1 if dim == 2 else 3
         self.width = width
         self.npf = 0  # pair force rows: the fused cycle's width is set by set_pair_force_width
-        self.n_cf = (N_CF_PAIR, N_CF_WALL) if energy or events else (0, 0)
+        self.n_cf = (N_CF_PAIR, N_CF_WALL) if energy or events or forces else (0, 0)
         self.P = Particles(
             pos=np.zeros((n, dim)), vel=np.zeros((n, dim)), omg=np.zeros((n, nr)),
             frc=np.zeros((n, dim)), trq=np.zeros((n, nr)), rad=np.zeros(n), mass=np.zeros(n),
@@ -82,6 +87,9 @@ class SlotState:
     def __getattr__(self, name):
         if name in ("sim_f", "sim_i"):
             return getattr(self.__dict__["S"], name[-1])
+        if name in _SEGMENT_VIEWS:  # 2D walls as the whole-law engine names them (views)
+            W = self.__dict__["W"]
+            return W.act if name == "wact" else W.geo[:, _SEGMENT_VIEWS[name]]
         for bundle in ("P", "W"):
             b = self.__dict__.get(bundle)
             if b is not None and name in b._fields:

@@ -30,6 +30,7 @@ import h5py
 import numpy as np
 
 import granflow
+from granflow.engine.constants import WALL_SEGMENT as K_WALL_SEGMENT
 from granflow.engine.layout import F_T, I_NPAIRS, I_NWPAIRS, I_REBUILD, I_STEP
 from granflow.io import plain
 
@@ -220,13 +221,14 @@ def _read(path: Path, f) -> Saved:
 def particle_arrays(saved: Saved, material_index: dict[str, int]) -> dict[str, np.ndarray]:
     """The saved particles (in their slot order) with materials matched by name."""
     names = json.loads(saved.meta["material_names"])
-    missing = sorted({names[m] for m in np.unique(saved.state["mat"])} - set(material_index))
+    mat = (saved.state["P"] if saved.meta.get("engine") == "slots" else saved.state)["mat"]
+    missing = sorted({names[m] for m in np.unique(mat)} - set(material_index))
     if missing:
         raise CheckpointError(f"{saved.path}: its particles use material(s) "
                               f"{', '.join(missing)}, which this config does not define "
                               f"(defined: {', '.join(material_index)})")
     remap = np.array([material_index.get(n, -1) for n in names], np.int64)
-    s = saved.state
+    s = saved.state["P"] if saved.meta.get("engine") == "slots" else saved.state
     return {"pos": s["pos"], "vel": s["vel"], "omg": s["omg"], "rad": s["rad"],
             "mat": remap[s["mat"]], "fix": s["fix"]}
 
@@ -241,7 +243,11 @@ def adopt(sim, saved: Saved, full: bool) -> None:
     """
     st = sim.state
     slots = not hasattr(sim, "law")
-    if saved.meta.get("engine", "whole-law") != ("slots" if slots else "whole-law"):
+    saved_slots = saved.meta.get("engine", "whole-law") == "slots"
+    if slots and not saved_slots and not full:  # an older run's state: particles and walls
+        _adopt_slots(sim, saved)
+        return
+    if saved_slots != slots:
         raise CheckpointError(f"{saved.path}: saved by the {saved.meta.get('engine', 'whole-law')}"
                               " engine; this config runs on the other one")
     if full:
@@ -288,6 +294,9 @@ def adopt(sim, saved: Saved, full: bool) -> None:
         return
     sim.ids = np.array(saved.ids)
     sim.slot_of = np.array(saved.slot_of)
+    if slots:
+        _adopt_slots(sim, saved)
+        return
     same_law = (saved.meta["contact_model"] == sim.law.name
                 and json.loads(saved.meta["history"]) == [h.name for h in sim.law.history]
                 and saved.state["pairs"]["hist"].shape[1] == st.pairs["hist"].shape[1])
@@ -317,6 +326,76 @@ def adopt(sim, saved: Saved, full: bool) -> None:
 
 
 _GROWABLE = {"events", "cell_head", "pf", "wf", "jlist"}
+_SLOT_PAIR_KEEP = ("i", "j", "sh", "act", "hist", "t0", "t1")
+_SLOT_WPAIR_KEEP = ("i", "w", "act", "hist", "t0", "t1")
+
+
+def _adopt_slots(sim, saved: Saved) -> None:
+    """start_from on the slot engine: the particles are already the saved ones (in their
+    slot order); take their contacts with history when the sub-models keep the same history
+    columns, and the walls' positions (and their contacts) when the walls are the same rows.
+    Everything else (laws, drivers, diagnostics, time unless ``time: continue``) is this
+    config's."""
+    st = sim.state
+    if saved.meta.get("engine", "whole-law") != "slots":
+        _adopt_whole_law_walls(sim, saved)
+        return
+    S_old = saved.state["S"]
+    same_law = (json.loads(saved.meta["history"]) == [h.name for h in sim.history_columns]
+                and saved.state["pairs"]["hist"].shape[1] == st.pairs.hist.shape[1]
+                and saved.state["pairs"]["sh"].shape[1] == st.pairs.sh.shape[1])
+    sim.adopted_contacts = same_law
+    if same_law:
+        st.pairs = _slot_buffer(st.pairs, saved.state["pairs"], _SLOT_PAIR_KEEP)
+        st.spairs = st.pairs._replace(**{k: np.zeros_like(a)
+                                         for k, a in st.pairs._asdict().items()})
+        st.S.i[I_NPAIRS] = S_old["i"][I_NPAIRS]
+    same_walls = (json.loads(saved.meta["segment_wall"]) == sim.wall_ids
+                  and np.array_equal(saved.state["W"]["kind"], st.W.kind))
+    sim.adopted_walls = same_walls
+    if same_walls:
+        st.W.geo[:] = saved.state["W"]["geo"]
+        if same_law:
+            st.wpairs = _slot_buffer(st.wpairs, saved.state["wpairs"], _SLOT_WPAIR_KEEP)
+            st.swpairs = st.wpairs._replace(**{k: np.zeros_like(a)
+                                               for k, a in st.wpairs._asdict().items()})
+            st.S.i[I_NWPAIRS] = S_old["i"][I_NWPAIRS]
+    _start_clock(sim, S_old["f"][F_T])
+
+
+def _start_clock(sim, saved_time: float) -> None:
+    st = sim.state
+    if sim.cfg.start_from.time == "continue":
+        st.S.f[F_T] = saved_time
+    else:  # contact creation times restart with the clock
+        for buf in (st.pairs, st.wpairs):
+            buf.t0[:] = 0.0
+    st.S.i[I_STEP] = 0
+    st.S.i[I_REBUILD] = 1
+
+
+def _adopt_whole_law_walls(sim, saved: Saved) -> None:
+    """start_from a whole-law engine's checkpoint on the slot engine (2D): its particles
+    (already taken), its wall segments' positions when the segments are the same; the
+    contacts start afresh (the two engines keep history in other layouts)."""
+    st = sim.state
+    sim.adopted_contacts = False
+    same_walls = (sim.dim == 2 and json.loads(saved.meta["segment_wall"]) == sim.wall_ids
+                  and bool(np.all(st.W.kind == K_WALL_SEGMENT)))
+    sim.adopted_walls = same_walls
+    if same_walls:
+        st.W.geo[:, 0:2] = saved.state["wa"]
+        st.W.geo[:, 3:5] = saved.state["wb"]
+    _start_clock(sim, saved.state["sim_f"][F_T])
+
+
+def _slot_buffer(cur, saved: dict, keep: tuple[str, ...]):
+    """A slot-engine contact buffer of the saved capacity: the fields in ``keep`` as saved,
+    the others (stored energy terms, force rows: this run's widths) zero."""
+    cap = len(saved["i"])
+    return cur._replace(**{
+        k: np.array(saved[k]) if k in keep else np.zeros((cap, *a.shape[1:]), a.dtype)
+        for k, a in cur._asdict().items()})
 
 
 def _take_pairs(st, name: str, scratch: str, saved: dict, keep: tuple[str, ...]) -> None:

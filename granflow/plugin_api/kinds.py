@@ -227,7 +227,9 @@ class Diagnostic(Conformance):
     """An observer, called at Python level between kernel chunks (never inside the cycle).
 
     ``requires`` lists engine capabilities compiled into the kernel for it: "energy" (energy
-    bookkeeping every step) and "contact_events" (contact creation/deletion records).
+    bookkeeping every step), "contact_events" (contact creation/deletion records) and
+    "contact_forces" (each contact's force kept for ``sim.contact_network()``); a diagnostic
+    whose needs depend on its parameters overrides ``capabilities(params)``.
     The engine calls ``start`` once, ``sample`` every ``interval_steps`` steps (when it is not
     None), ``on_events`` with each drained batch of contact events, ``write`` with the output
     writer at each checkpoint (what was gathered so far), then ``finish`` at the end.
@@ -247,6 +249,12 @@ class Diagnostic(Conformance):
     Params: ClassVar[type[PluginParams]]
     requires: ClassVar[frozenset[str]] = frozenset()
     state_attrs: ClassVar[tuple[str, ...]] = ()
+
+    @classmethod
+    def capabilities(cls, params) -> frozenset[str]:
+        """The engine capabilities this diagnostic needs with these parameters (default:
+        ``requires``)."""
+        return frozenset(cls.requires)
 
     def __init__(self, params, sim) -> None:
         self.params = params

@@ -28,7 +28,6 @@ import numpy as np
 from granflow_plugins.diagnostics._interval import IntervalParams
 from pydantic import Field, field_validator
 
-from granflow.engine.layout import I_NPAIRS, I_NWPAIRS
 from granflow.plugin_api import Diagnostic, FiniteFloat, Integer
 
 
@@ -135,29 +134,28 @@ class Pictures(Diagnostic):
             return fr.colours_by_material(st.mat), ""
         return fr.uniform_colours(len(st.pos)), ""
 
+    @classmethod
+    def capabilities(cls, params) -> frozenset[str]:
+        return frozenset({"contact_forces"}) if params.contact_forces else frozenset()
+
     @staticmethod
-    def force_chains(st):
+    def force_chains(sim):
         """(segments (K, 2, 2), |f| (K,)) of the active contacts: ball-ball from centre to
         centre (j's periodic image across a periodic boundary), ball-wall from the centre to
         the closest point of the wall segment."""
-        n = int(st.sim_i[I_NPAIRS])
-        act = st.pairs["act"][:n] != 0
-        i = st.pairs["i"][:n][act]
-        j = st.pairs["j"][:n][act]
-        sh = st.pairs["sh"][:n][act]
-        segs = [np.stack([st.pos[i], st.pos[j] + sh], axis=1)]
-        mags = [np.hypot(st.pf[:n, 0][act], st.pf[:n, 1][act])]
-        nw = int(st.sim_i[I_NWPAIRS])
-        wact = st.wpairs["act"][:nw] != 0
-        if wact.any():
-            wi = st.wpairs["i"][:nw][wact]
-            w = st.wpairs["w"][:nw][wact]
+        st = sim.state
+        c = sim.contact_network()
+        i, j = c["i"], c["j"]
+        segs = [np.stack([st.pos[i], st.pos[j] + c["shift"]], axis=1)]
+        mags = [np.hypot(c["force"][:, 0], c["force"][:, 1])]
+        if len(c["wall_i"]):
+            wi, w, wf = c["wall_i"], c["wall_row"], c["wall_force"]
             p, a, b = st.pos[wi], st.wa[w], st.wb[w]
             e = b - a
             s = np.clip(np.einsum("kj,kj->k", p - a, e)
                         / np.maximum(np.einsum("kj,kj->k", e, e), 1e-300), 0.0, 1.0)
             segs.append(np.stack([p, a + s[:, None] * e], axis=1))
-            mags.append(np.hypot(st.wf[:nw, 0][wact], st.wf[:nw, 1][wact]))
+            mags.append(np.hypot(wf[:, 0], wf[:, 1]))
         return np.concatenate(segs), np.concatenate(mags)
 
     def sample(self, sim):
@@ -165,7 +163,7 @@ class Pictures(Diagnostic):
 
         st = sim.state
         colours, extra = self._colours(sim)
-        forces = self.force_chains(st) if self.params.contact_forces else None
+        forces = self.force_chains(sim) if self.params.contact_forces else None
         path = Path(self.directory) / f"frame_{len(self.frames):05d}.png"
         render_frame(path, st.pos, st.rad, colours, wall_segments(st.wa, st.wb, st.wact),
                      forces=forces, title=f"t = {sim.time:.5g} s{extra}", limits=self.limits,

@@ -22,7 +22,7 @@ import numpy as np
 from granflow_plugins.diagnostics._interval import IntervalParams
 from pydantic import Field
 
-from granflow.engine.layout import FIX_VX, FIX_VY, I_NPAIRS, I_NWPAIRS
+from granflow.engine.constants import FIX_REMOVED, FIX_VX, FIX_VY, FIX_VZ
 from granflow.plugin_api import Diagnostic, FiniteFloat
 
 COLUMNS = ("ratio", "mean_unbalanced", "max_unbalanced", "mean_contact_force",
@@ -30,25 +30,24 @@ COLUMNS = ("ratio", "mean_unbalanced", "max_unbalanced", "mean_contact_force",
 UNITS = "t: s, ratio: 1, forces: N, contacts: 1"
 
 
-def contact_forces(st) -> np.ndarray:
+def contact_forces(sim) -> np.ndarray:
     """|f| (N) of every active ball-ball and ball-wall contact at the last force evaluation."""
-    n = int(st.sim_i[I_NPAIRS])
-    act = st.pairs["act"][:n] != 0
-    fb = np.hypot(st.pf[:n, 0][act], st.pf[:n, 1][act])
-    nw = int(st.sim_i[I_NWPAIRS])
-    wact = st.wpairs["act"][:nw] != 0
-    fw = np.hypot(st.wf[:nw, 0][wact], st.wf[:nw, 1][wact])
-    return np.concatenate([fb, fw])
+    c = sim.contact_network()
+    fb, fw = c["force"], c["wall_force"]
+    return np.concatenate([np.sqrt(np.sum(fb * fb, axis=1)), np.sqrt(np.sum(fw * fw, axis=1))])
 
 
 def unbalanced_forces(st) -> np.ndarray:
-    """|F_i| (N) of the free particles (fixed components zeroed, fully fixed ones left out)."""
+    """|F_i| (N) of the free particles (fixed components zeroed; particles with every
+    component fixed, and those removed by the sink, left out)."""
     f = st.frc.copy()
     fix = st.fix
-    f[(fix & FIX_VX) != 0, 0] = 0.0
-    f[(fix & FIX_VY) != 0, 1] = 0.0
-    free = (fix & (FIX_VX | FIX_VY)) != (FIX_VX | FIX_VY)
-    return np.hypot(f[free, 0], f[free, 1])
+    bits = (FIX_VX, FIX_VY, FIX_VZ)[: f.shape[1]]
+    for a, b in enumerate(bits):
+        f[(fix & b) != 0, a] = 0.0
+    every = sum(bits)
+    free = ((fix & every) != every) & ((fix & FIX_REMOVED) == 0)
+    return np.sqrt(np.sum(f[free] ** 2, axis=1))
 
 
 def ratio_of(unbalanced: np.ndarray, contact: np.ndarray, mode: str) -> float:
@@ -77,6 +76,7 @@ class UnbalancedForce(Diagnostic):
     """Unbalanced-force ratio every interval; optionally stops the run once it is settled."""
 
     name = "unbalanced"
+    requires = frozenset({"contact_forces"})
     Params = UnbalancedParams
     state_attrs = ("t", "rows", "met_at", "last_step")
     examples = ({"params": {"every_steps": 100}},
@@ -95,7 +95,7 @@ class UnbalancedForce(Diagnostic):
     def sample(self, sim):
         st = sim.state
         fu = unbalanced_forces(st)
-        fc = contact_forces(st)
+        fc = contact_forces(sim)
         r = ratio_of(fu, fc, self.params.mode)
         t = sim.time - sim.dt  # the forces belong to the last force evaluation
         self.last_step = sim.step

@@ -2,10 +2,10 @@
 
 For each name in ``walls`` (a wall id or a wall group), at every sample:
 
-    <name>.fx, <name>.fy   sum over the name's segments of the force BY the particles ON the
-                           segment at the last force evaluation (N; contact spring + dashpot
-                           forces, the reaction of the forces on the particles)
-    <name>.f               |(fx, fy)| (N)
+    <name>.fx, <name>.fy   sum over the name's segments (3D: primitives) of the force BY the
+    (3D: <name>.fz)        particles ON them at the last force evaluation (N; contact spring
+                           + dashpot forces, the reaction of the forces on the particles)
+    <name>.f               the magnitude of that sum (N)
 
 A disk of mass m resting on a floor under gravity g gives floor.fy = -m g. The time column is
 the time of that force evaluation (the sample's time minus one dt). Default interval: n_steps /
@@ -21,7 +21,7 @@ from pydantic import Field
 
 from granflow.plugin_api import Diagnostic
 
-PARTS = ("fx", "fy", "f")
+PARTS = {2: ("fx", "fy", "f"), 3: ("fx", "fy", "fz", "f")}
 
 
 def resolve_segments(sim, name: str, who: str) -> np.ndarray:
@@ -54,23 +54,24 @@ class WallForces(Diagnostic):
             raise ValueError(f"wall_forces: walls {params.walls}: a name is given twice")
         self.segments = [resolve_segments(sim, w, "wall_forces: walls")
                          for w in params.walls]
+        self.dim = sim.state.pos.shape[1]
         self.t: list[float] = []
         self.rows: list[list[float]] = []
 
     def columns(self) -> list[str]:
-        return [f"{w}.{p}" for w in self.params.walls for p in PARTS]
+        return [f"{w}.{p}" for w in self.params.walls for p in PARTS[self.dim]]
 
     def sample(self, sim):
-        wf = sim.state.wfrc
+        wf = sim.wall_forces()
         row = []
         for segs in self.segments:
-            fx, fy = (float(v) for v in wf[segs].sum(axis=0)) if len(segs) else (0.0, 0.0)
-            row += [fx, fy, float(np.hypot(fx, fy))]
+            f = wf[segs].sum(axis=0) if len(segs) else np.zeros(self.dim)
+            row += [float(v) for v in f] + [float(np.sqrt(np.sum(f * f)))]
         self.t.append(sim.time - sim.dt)  # the forces belong to the last force evaluation
         self.rows.append(row)
 
     def _table(self) -> np.ndarray:
-        return np.array(self.rows) if self.rows else np.zeros((0, 3 * len(self.params.walls)))
+        return np.array(self.rows) if self.rows else np.zeros((0, len(self.columns())))
 
     def write(self, sim, out):
         if out is None:
@@ -94,6 +95,6 @@ class WallForces(Diagnostic):
         if not self.rows:
             return []
         last = dict(zip(self.columns(), self.rows[-1], strict=True))
-        parts = [f"{w} ({last[w + '.fx']:.4g}, {last[w + '.fy']:.4g}) N"
-                 for w in self.params.walls]
+        parts = [f"{w} (" + ", ".join(f"{last[f'{w}.{p}']:.4g}" for p in PARTS[self.dim][:-1])
+                 + ") N" for w in self.params.walls]
         return [f"wall forces at t = {self.t[-1]:.6g} s: " + ", ".join(parts)]

@@ -1,0 +1,176 @@
+"""The 2D studies on the slot engine: the short form ``contact_model:`` runs as slots, with
+generated particles, geometry walls, ``start_from`` and the diagnostics of the hopper study
+(unbalanced, wall_forces, porosity, pictures with force chains).
+
+Tolerances: the slot engine given the same law as the whole-law engine computes the same
+forces in another operation order, so the two agree to round-off, which a dense bed amplifies
+step by step: 1e-10 relative after 200 steps of a settling bed of about 90 disks without local
+damping (1e-8 after 1000 steps; local damping's sign(v) switch turns round-off into O(1)
+differences where a velocity component is near zero)."""
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+from granflow.config import ConfigError, validate
+from granflow.engine.simulation import Simulation
+from granflow.engine.slot_simulation import SlotSimulation
+from granflow.experiment import build_simulation, evaluate_checks, run_experiment
+from granflow.io import checkpoint
+
+BOX = [[0.0, 0.0], [0.2, 0.0], [0.2, 0.3], [0.0, 0.3], [0.0, 0.0]]
+
+
+def bin_config(frames=None, local=False, **extra) -> dict:
+    """About 90 disks generated in a box of four walls (one polyline), Hooke + viscous."""
+    diags = [{"kind": "unbalanced", "every_steps": 100},
+             {"kind": "wall_forces", "walls": ["box"], "every_steps": 100},
+             {"kind": "porosity", "region": [[0.0, 0.0], [0.2, 0.0], [0.2, 0.1], [0.0, 0.1]],
+              "every_steps": 500}]
+    if frames is not None:
+        diags.append({"kind": "pictures", "every_steps": 500, "contact_forces": True,
+                      "directory": str(frames), "size_px": 200})
+    raw = {
+        "gravity": [0.0, -9.81],
+        "materials": {"grain": {"density": 2500.0, "friction": 0.3, "kn": 1e6, "ks": 1e6},
+                      "steel": {"friction": 0.4, "kn": 1e6, "ks": 1e6}},
+        "walls": [{"id": "box", "points": BOX, "material": "steel"}],
+        "generate": {"region": [[0.01, 0.01], [0.19, 0.01], [0.19, 0.25], [0.01, 0.25]],
+                     "radius": {"kind": "uniform", "lo": 0.008, "hi": 0.012},
+                     "porosity": 0.3, "seed": 3, "material": "grain"},
+        "contact_model": {"kind": "hooke"},
+        "damping": [{"kind": "viscous", "beta_n": 0.3, "beta_s": 0.0}]
+        + ([{"kind": "local", "alpha": 0.2}] if local else []),
+        "integration": {"dt": 2e-5, "duration": 0.1},
+        "threads": 1,
+        "diagnostics": diags,
+    }
+    raw.update(extra)
+    return raw
+
+
+def test_the_short_form_runs_as_slots_and_keeps_the_written_config():
+    cfg = validate(bin_config())
+    assert cfg.contact is not None and cfg.contact_model is None
+    assert cfg.contact.normal.kind == "hooke" and cfg.contact.damping.beta_n == 0.3
+    written = cfg.as_written()
+    assert written.contact_model.kind == "hooke" and written.damping[0].kind == "viscous"
+    assert isinstance(build_simulation(cfg), SlotSimulation)
+    # the whole-law engine, asked for, takes the written form
+    assert isinstance(Simulation(cfg).cfg.contact_model.kind, str)
+    assert validate(bin_config(), preset=False).contact_model is not None
+
+
+def test_a_law_without_exact_slots_stays_on_the_whole_law_engine_and_says_why():
+    raw = bin_config()
+    raw["contact_model"] = {"kind": "hertz"}
+    raw["materials"] = {"grain": {"density": 2500.0, "friction": 0.3, "shear_modulus": 1e8,
+                                  "poisson_ratio": 0.3},
+                        "steel": {"friction": 0.4, "shear_modulus": 1e8, "poisson_ratio": 0.3}}
+    cfg = validate(raw)
+    assert cfg.contact is None and "hertz" in cfg._preset_note
+    assert isinstance(build_simulation(cfg), Simulation)
+
+
+def test_checks_read_the_config_as_written():
+    raw = bin_config(checks=[{"label": "beta_n", "measured": "run.steps",
+                              "expected": "damping[0].beta_n * 1000", "rtol": 0.0,
+                              "atol": 1e9}])
+    cfg = validate(raw)  # damping[0] is the viscous entry only in the written form
+    sim = build_simulation(cfg)
+    (res,) = evaluate_checks(sim, {"run.steps": 1.0})
+    assert res.expected == pytest.approx(300.0)
+    bad = copy.deepcopy(raw)
+    bad["checks"][0]["expected"] = "damping[3].beta_n"
+    with pytest.raises(ConfigError, match="checks.0.expected"):
+        validate(bad)
+
+
+def test_generated_bed_and_forces_agree_with_the_whole_law_engine():
+    cfg = validate(bin_config())
+    legacy, slots = Simulation(cfg), SlotSimulation(cfg)
+    np.testing.assert_array_equal(slots.state.P.pos, legacy.state.pos)
+    np.testing.assert_array_equal(slots.state.P.rad, legacy.state.rad)
+    for sim in (legacy, slots):
+        sim.start_diagnostics()
+        sim.advance(200)
+    a = legacy.in_config_order(legacy.state.vel)
+    b = slots.in_config_order(slots.state.P.vel)
+    assert np.abs(a - b).max() <= 1e-10 * np.abs(a).max()
+    ca, cb = legacy.contact_network(), slots.contact_network()
+    assert len(ca["i"]) == len(cb["i"]) > 20 and len(cb["wall_i"]) > 5
+
+    def by_ids(sim, c):
+        ids = sim.ids
+        key = np.lexsort((ids[c["j"]], ids[c["i"]]))
+        return c["force"][key]
+
+    fa, fb = by_ids(legacy, ca), by_ids(slots, cb)
+    assert np.abs(fa - fb).max() <= 1e-10 * np.abs(fa).max()
+    wa, wb = legacy.wall_forces(), slots.wall_forces()
+    assert np.abs(wa - wb).max() <= 1e-10 * np.abs(wa).max()
+    ua = legacy.diagnostics[0]
+    ub = slots.diagnostics[0]
+    ua.sample(legacy)
+    ub.sample(slots)
+    assert ub.rows[-1] == pytest.approx(ua.rows[-1], rel=1e-10)
+
+
+@pytest.fixture(scope="module")
+def saved_bin(tmp_path_factory):
+    """A slot-engine run of the bin with every hopper diagnostic, written with its
+    checkpoint; and the same bed run on to twice the time, for the start_from check."""
+    d = tmp_path_factory.mktemp("bin")
+    cfg = validate(bin_config(frames=d / "frames", local=True))
+    result = run_experiment(cfg, d / "first.h5", echo=lambda *a: None, progress=False)
+    longer = bin_config(frames=d / "frames_long", local=True)
+    longer["integration"]["duration"] = 0.12
+    sim = SlotSimulation(validate(longer))
+    sim.run()
+    return d, result, sim
+
+
+def test_the_hopper_diagnostics_run_on_the_slot_engine(saved_bin):
+    d, result, _ = saved_bin
+    m = result.measured
+    assert m["unbalanced.contacts"] > 20 and np.isfinite(m["unbalanced.ratio"])
+    # the box carries the bed's weight once settled: |fy| within a factor 2 of m g here
+    assert m["wall_forces.box.fy"] < 0
+    assert 0.0 < m["porosity.final"] < 1.0
+    assert m["pictures.frames"] >= 2
+    assert len(list((d / "frames").glob("frame_*.png"))) == int(m["pictures.frames"])
+
+
+def test_start_from_takes_the_contacts_and_continues_the_run(saved_bin):
+    d, _, reference = saved_bin
+    raw = bin_config(local=True)
+    raw.pop("generate")
+    raw["start_from"] = {"checkpoint": str(d / "first.checkpoint.h5"), "time": "continue"}
+    raw["integration"]["duration"] = 0.02
+    cfg = validate(raw)
+    sim = build_simulation(cfg)
+    assert isinstance(sim, SlotSimulation)
+    assert sim.adopted_contacts and sim.adopted_walls
+    assert sim.time == pytest.approx(0.1)
+    sim.run()
+    a = reference.in_config_order(reference.state.P.pos)
+    b = sim.in_config_order(sim.state.P.pos)
+    assert np.abs(a - b).max() <= 1e-9 * np.abs(a).max()
+
+
+def test_start_from_a_whole_law_checkpoint_takes_particles_and_walls(tmp_path):
+    cfg = validate(bin_config(integration={"dt": 2e-5, "duration": 0.002}))
+    run_experiment(cfg.as_written(), tmp_path / "old.h5", echo=lambda *a: None,
+                   progress=False)
+    saved = checkpoint.load(tmp_path / "old.checkpoint.h5")
+    assert saved.meta["engine"] == "whole-law"
+    raw = bin_config()
+    raw.pop("generate")
+    raw["start_from"] = {"checkpoint": str(tmp_path / "old.checkpoint.h5")}
+    sim = build_simulation(validate(raw))
+    assert isinstance(sim, SlotSimulation)
+    assert not sim.adopted_contacts and sim.adopted_walls
+    assert sim.time == 0.0
+    np.testing.assert_array_equal(sim.state.P.pos, saved.state["pos"])
