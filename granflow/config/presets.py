@@ -125,14 +125,10 @@ def slots_from_whole_law(raw: dict) -> dict:
                 "contact_model.coulomb_with_dashpot", True,
                 f"the {kind} normal slot sets the Coulomb limit's normal force itself, the "
                 "force above the adhesive limit without the dashpot")
-        if law.may_pull(params) or not dash_params.notension:
-            puller = (f"{kind}'s tension (notension: false)" if law.may_pull(params)
-                      else f"damping {dash} with notension: false")
-            raise no_slot_equivalent(
-                "contact_model.coulomb_with_dashpot", True,
-                f"with a normal force that may pull ({puller}) the whole law limits friction "
-                "by max(F_n + F_d, 0) but contact.fn_crit: total by |F_n + F_d|")
-        fn_crit = "total"
+        # the whole law limits friction by max(F_n + F_d, 0); where the total cannot pull
+        # (a law without tension, a notension dashpot) that is |F_n + F_d| (fn_crit: total)
+        pulls = law.may_pull(params) or not dash_params.notension
+        fn_crit = "total_positive" if pulls else "total"
 
     contact: dict[str, Any] = {
         "normal": {"kind": kind, **{k: getattr(params, k) for k in law.normal_options

@@ -517,9 +517,11 @@ class _SlotOptions(Strict):
     """Engine-level options of a contact law given as slots (the slots' own parameters are in
     their sections)."""
 
-    fn_crit: Literal["total", "elastic"] = Field(
+    fn_crit: Literal["total", "elastic", "total_positive"] = Field(
         "total", description="the normal force the Coulomb-type limits use: total (|elastic + "
-        "damping|, LAMMPS) or elastic (the spring alone, PFC); a normal slot may set its own")
+        "damping|, LAMMPS), elastic (max(spring, 0), PFC) or total_positive (max(elastic + "
+        "damping, 0): PFC with its Coulomb limit on the total force); a normal slot may set "
+        "its own")
     lever_arm: Literal["radius", "contact_point"] = Field(
         "radius", description="distance from a centre to the contact point used for contact "
         "velocities and torques: radius (R, PFC and the thesis) or contact_point (R - delta/2, "

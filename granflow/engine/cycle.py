@@ -68,7 +68,8 @@ ROLLING = False             # a rolling slot is present
 TWISTING = False            # a twisting slot is present (3D)
 NEED_A = False              # the engine computes a = sqrt(R_eff delta) for the slots
 NORMAL_SETS_FNCRIT = False  # the normal slot writes O_FN_CRIT itself
-FNCRIT_TOTAL = True         # else F_n,crit = |F_n + F_n,damp| (LAMMPS); False: max(F_n, 0) (PFC)
+FNCRIT_TOTAL = True         # F_n,crit = |F_n + F_n,damp| (LAMMPS); False: max(F_n, 0) (PFC)
+FNCRIT_POSITIVE = False     # with FNCRIT_TOTAL: max(F_n + F_n,damp, 0) instead of |...|
 LEVER_CONTACT_POINT = False  # torque lever R - delta/2 (LAMMPS); False: R (PFC)
 SINK = False                # particles below F_SINK (last axis) are removed
 WALL_EVENTS = False         # walls are removed at their t_remove
@@ -224,7 +225,9 @@ def _evaluate(g, cn, cd, ct, cr, cw, hn, hd, ht, hr, hw, out):
     normal_kernel(g, cn, hn, out)
     damping_kernel(g, cd, hd, out)
     if not NORMAL_SETS_FNCRIT:
-        if FNCRIT_TOTAL:
+        if FNCRIT_TOTAL and FNCRIT_POSITIVE:
+            out[abi.O_FN_CRIT] = max(out[abi.O_FN] + out[abi.O_FN_DAMP], 0.0)
+        elif FNCRIT_TOTAL:
             out[abi.O_FN_CRIT] = abs(out[abi.O_FN] + out[abi.O_FN_DAMP])
         else:
             out[abi.O_FN_CRIT] = max(out[abi.O_FN], 0.0)

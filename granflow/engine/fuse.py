@@ -37,6 +37,7 @@ class SlotSelection:
     need_a: bool = False
     normal_sets_fncrit: bool = False
     fncrit_total: bool = True
+    fncrit_positive: bool = False                   # with fncrit_total: max(F, 0), not |F|
     lever_contact_point: bool = False
     sink: bool = False
     wall_events: bool = False
@@ -105,7 +106,8 @@ def selection_block(sel: SlotSelection) -> str:
         "DIM": sel.dim, "NR": nr, "ENERGY": sel.energy,
         "ROLLING": "rolling" in sel.submodels, "TWISTING": "twisting" in sel.submodels,
         "NEED_A": sel.need_a, "NORMAL_SETS_FNCRIT": sel.normal_sets_fncrit,
-        "FNCRIT_TOTAL": sel.fncrit_total, "LEVER_CONTACT_POINT": sel.lever_contact_point,
+        "FNCRIT_TOTAL": sel.fncrit_total, "FNCRIT_POSITIVE": sel.fncrit_positive,
+        "LEVER_CONTACT_POINT": sel.lever_contact_point,
         "SINK": sel.sink, "WALL_EVENTS": sel.wall_events, "EVENTS": sel.events,
         "FORCES": sel.forces,
         "N_PDAMP": len(sel.particle_dampings), "N_DRIVERS": len(sel.wall_drivers),

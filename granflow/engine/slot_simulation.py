@@ -172,7 +172,8 @@ class SlotSimulation:
             need_a=("contact_radius" in requires or "twisting" in self.submodels)
             and "contact_radius" not in provides,
             normal_sets_fncrit="fn_crit" in self.submodels["normal"].provides,
-            fncrit_total=spec.fn_crit == "total",
+            fncrit_total=spec.fn_crit in ("total", "total_positive"),
+            fncrit_positive=spec.fn_crit == "total_positive",
             lever_contact_point=spec.lever_arm == "contact_point",
             sink=cfg.domain.sink is not None, wall_events=wall_events, events=events,
             forces=forces,

@@ -105,6 +105,10 @@ CASES = [
          {"kind": "hooke", "coulomb_with_dashpot": True},
          [{"kind": "mass_viscous", "gamma_n": 3000.0, "gamma_t": 2000.0, "notension": True}],
          HOOKE),
+    # hooke + viscous that pulls, fn_crit total_positive (max(F_n + F_d, 0), as the whole law)
+    case("hooke-viscous-pulling-coulomb-with-dashpot", {"kind": "hooke",
+                                                        "coulomb_with_dashpot": True},
+         [VISCOUS], HOOKE),
     # hysteretic + viscous, fn_crit elastic, epsd rolling
     slow_case("hysteretic-tension-rolling", {"kind": "hysteretic", "rolling_friction": 0.05},
               [VISCOUS], HYS),
@@ -221,14 +225,6 @@ def hooke_pair(**law) -> dict:
      ["'linear_cohesion'", "not a built-in whole law", "third-party"]),
     ({**hooke_pair(shear_dashpot_while_sliding=True), "damping": [VISCOUS]},
      ["contact_model.shear_dashpot_while_sliding", "True", "no slot equivalent"]),
-    ({**hooke_pair(coulomb_with_dashpot=True), "damping": [VISCOUS]},
-     ["contact_model.coulomb_with_dashpot", "True", "no slot equivalent", "max(F_n + F_d, 0)",
-      "damping viscous with notension: false"]),
-    ({**hooke_pair(coulomb_with_dashpot=True), "contact_model":
-      {"kind": "hysteretic", "coulomb_with_dashpot": True},
-      "damping": [{**VISCOUS, "notension": True}],
-      "materials": {"ball": {"density": 1.0, **HYS["ball"]}}},
-     ["contact_model.coulomb_with_dashpot", "hysteretic's tension (notension: false)"]),
     ({**hooke_pair(), "contact_model": {"kind": "luding", "coulomb_with_dashpot": True},
       "damping": [{**VISCOUS, "notension": True}],
       "materials": {"ball": {"density": 1.0, **LUD["ball"]}}},
