@@ -246,9 +246,7 @@ def run_experiment(cfg, out_path: str | Path | None = None, echo=print,
 
 def _clear_partial(writer) -> None:
     """Remove what ``_flush_partial`` wrote, before it is written again."""
-    for group in ("timeseries", "tables", "summary"):
-        if group in writer.f:
-            del writer.f[group]
+    writer.clear_results()
 
 
 def _measured(sim) -> dict[str, float]:

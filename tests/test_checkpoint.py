@@ -15,6 +15,7 @@ from granflow.engine.layout import I_NPAIRS
 from granflow.engine.simulation import RunInterrupted
 from granflow.experiment import resume_experiment, run_experiment
 from granflow.io import checkpoint
+from granflow.io.snapshots import snapshot_times
 from tests.conftest import build
 from tests.test_neighbours_bed import bed_config
 
@@ -58,8 +59,8 @@ def _arrays(sim):
 def _read(path):
     with h5py.File(path) as f:
         return ({k: f["timeseries/history"][k][()] for k in f["timeseries/history"]},
-                f["timeseries/energy/balance"][()], sorted(f["snapshots"]),
-                f["snapshots/000003/position"][()])
+                f["timeseries/energy/balance"][()], snapshot_times(f).tolist(),
+                f["particles/all/position/value"][3])
 
 
 @pytest.mark.skipif(os.name == "nt", reason="SIGINT to self")

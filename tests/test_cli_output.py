@@ -8,6 +8,7 @@ import numpy as np
 import yaml
 
 from granflow.cli import main
+from granflow.io.snapshots import read_snapshot, snapshot_times
 from tests.conftest import CONFIGS
 
 
@@ -52,15 +53,14 @@ def test_run_writes_documented_hdf5(tmp_path, capsys):
         assert 0.5 < col["e_n"][0] < 0.56
         e = f["timeseries/energy"]
         assert set(e) >= {"t", "kinetic", "dashpot", "balance"}
-        snaps = sorted(f["snapshots"])
+        snaps = snapshot_times(f)
         assert len(snaps) >= 10
-        pos = f["snapshots"][snaps[0]]["position"][()]
-        assert pos.shape == (2, 2)
+        assert read_snapshot(f, 0)["position"].shape == (2, 2)
         h = f["timeseries/history"]
         assert np.all(np.diff(h["t"][()]) > 0)
         assert "energy.balance_error_relative" in f["summary"].attrs
     xdmf = out.with_suffix(".xdmf").read_text()
-    assert xdmf.count("<Grid Name=\"step") == len(snaps) and "run.h5:/snapshots/000000" in xdmf
+    assert xdmf.count("<Grid Name=\"step") == len(snaps) and "run.h5:/particles/all/position/value" in xdmf
 
 
 def test_run_reports_config_errors_without_traceback(tmp_path, capsys):

@@ -164,6 +164,6 @@ def test_export_errors(run, tmp_path, capsys):
     with h5py.File(empty, "w") as f:
         f.attrs["dt"] = 1.0
     assert main(["export", str(empty), "--format", "vtk"]) == 2
-    assert "no /snapshots" in capsys.readouterr().err
+    assert "no snapshots" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["export", str(path), "--format", "xyz"])

@@ -1,13 +1,15 @@
-"""Output files written before snapshots held 3-vectors, ids, the removed flag and wall cells
-still read: ``read_snapshot`` gives them the current shape, ``granflow plot frame`` draws them
-with the walls of ``/walls`` (less those removed by then) and ``granflow export`` exports them.
-And ``write_xdmf_for`` rebuilds a run's sidecar from its file alone."""
+"""Output files of the earliest layout (one ``/snapshots/<k>`` group per snapshot, before
+snapshots held 3-vectors, ids, the removed flag and wall cells) still read: ``read_snapshot``
+gives them the current shape, ``granflow plot frame`` draws them with the walls of ``/walls``
+(less those removed by then) and ``granflow export`` exports them. And ``write_xdmf_for``
+rebuilds a run's sidecar from its file alone (files before H5MD: after ``granflow upgrade``)."""
 from __future__ import annotations
 
 import csv
 
 import h5py
 import numpy as np
+import pytest
 import yaml
 
 from granflow.cli import main
@@ -42,7 +44,7 @@ def old_layout_file(path):
 def test_old_layout_reads_in_the_current_shape(tmp_path):
     path = old_layout_file(tmp_path / "old.h5")
     with h5py.File(path) as f:
-        s = read_snapshot(f, "000001")
+        s = read_snapshot(f, 1)
     assert s["velocity"].tolist() == [[2.0, -4.0, 0.0], [0.0, 1.0, 0.0]]
     assert s["force"].shape == (2, 3) and s["id"].tolist() == [0, 1]
     assert s["removed"].tolist() == [0, 0] and s["walls"] is None
@@ -62,7 +64,8 @@ def test_sidecar_rebuilt_from_the_file(tmp_path):
     path.with_suffix(".xdmf").unlink()
     assert write_xdmf_for(path) == path.with_suffix(".xdmf")
     assert path.with_suffix(".xdmf").read_text() == written
-    assert write_xdmf_for(old_layout_file(tmp_path / "bare.h5")) is not None
+    with pytest.raises(ValueError, match="granflow upgrade"):
+        write_xdmf_for(old_layout_file(tmp_path / "bare.h5"))
     with h5py.File(tmp_path / "none.h5", "w"):
         pass
     assert write_xdmf_for(tmp_path / "none.h5") is None

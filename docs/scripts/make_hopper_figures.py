@@ -89,11 +89,12 @@ def snapshots(name: str, times: list[float], fig_name: str, root: str = "runs/ho
     from matplotlib.figure import Figure
 
     from granflow.cli.plot import load_snapshot
+    from granflow.io.snapshots import snapshot_times
     from granflow.viz import frames as fr
 
     path = output(name, root)
     with h5py.File(path) as f:
-        stamps = np.array([f["snapshots"][k].attrs["time"] for k in sorted(f["snapshots"])])
+        stamps = snapshot_times(f)
     fig = Figure(figsize=(4.2 * len(times), 5.2))
     FigureCanvasAgg(fig)
     for k, t in enumerate(times):

@@ -8,7 +8,7 @@ import sys
 # Sub-command modules (granflow.cli.<name>); each defines add_parser(subparsers) which registers
 # its parser and sets ``func`` (called with the parsed namespace, returns an exit code).
 SUBCOMMANDS = ("run", "validate", "schema", "plugins", "shear", "portrait", "verify", "check_plugin",
-               "new_plugin", "plot", "sweep", "export")
+               "new_plugin", "plot", "sweep", "export", "upgrade")
 
 
 def build_parser() -> argparse.ArgumentParser:

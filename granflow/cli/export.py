@@ -19,7 +19,7 @@ def add_parser(sub) -> None:
 
     p = sub.add_parser("export", help="export a run's snapshots (ParaView .pvd/.vtp, LAMMPS "
                        "dump for OVITO, CSV)")
-    p.add_argument("run", metavar="RUN.h5", help="HDF5 output with /snapshots")
+    p.add_argument("run", metavar="RUN.h5", help="HDF5 output with snapshots")
     p.add_argument("--format", "-f", required=True, choices=FORMATS, help="what to write")
     p.add_argument("-o", "--output", metavar="DIR",
                    help="folder for the files (default: RUN_<format>/ beside RUN.h5)")

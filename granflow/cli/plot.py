@@ -5,7 +5,7 @@
 
 ``flow`` overlays the discharge curves (``/timeseries/flow``, written by the ``flow``
 diagnostic): cumulative particles, or with ``--rate`` the rate per sampling interval; ``--mass``
-plots kg and kg/s instead. ``frame`` renders stored snapshot K (``/snapshots``, written by the
+plots kg and kg/s instead. ``frame`` renders stored snapshot K (``/particles/all``, written by the
 ``snapshots`` diagnostic; negative K counts from the end) with the renderer of the ``pictures``
 diagnostic: the walls present at that time (stored with the snapshot), layers from the heights
 in the first snapshot.
@@ -30,7 +30,7 @@ def add_parser(sub) -> None:
     f.add_argument("-o", "--output", required=True, help="figure file (png, pdf, svg)")
     f.set_defaults(func=flow_main)
     r = what.add_parser("frame", help="render one stored snapshot")
-    r.add_argument("run", metavar="RUN.h5", help="HDF5 output with /snapshots")
+    r.add_argument("run", metavar="RUN.h5", help="HDF5 output with snapshots")
     r.add_argument("--snapshot", type=int, default=-1, metavar="K",
                    help="snapshot index (default -1: the last)")
     r.add_argument("--colour-by", "--color-by", dest="colour_by", default="layer",
@@ -91,25 +91,25 @@ def load_snapshot(path, k: int) -> dict:
     import numpy as np
     import yaml
 
-    from granflow.io.snapshots import read_snapshot, snapshot_names
+    from granflow.io.snapshots import read_snapshot, snapshot_count
 
     with h5py.File(path, "r") as f:
-        names = snapshot_names(f)
-        if not names:
-            raise ValueError(f"{path}: no /snapshots (add a 'snapshots' diagnostic to the "
+        n = snapshot_count(f)
+        if not n:
+            raise ValueError(f"{path}: no snapshots (add a 'snapshots' diagnostic to the "
                              "config)")
-        if not -len(names) <= k < len(names):
-            raise ValueError(f"--snapshot {k}: {path} has {len(names)} snapshots "
-                             f"(0..{len(names) - 1}, or negative from the end)")
-        snap = read_snapshot(f, names[k])
+        if not -n <= k < n:
+            raise ValueError(f"--snapshot {k}: {path} has {n} snapshots "
+                             f"(0..{n - 1}, or negative from the end)")
+        snap = read_snapshot(f, k)
         if snap["position"].shape[1] != 2:
-            raise ValueError(f"{path}: snapshot {names[k]} is 3D; 'plot frame' draws 2D runs "
+            raise ValueError(f"{path}: snapshot {k % n} is 3D; 'plot frame' draws 2D runs "
                              "(open 3D runs in ParaView, see 'granflow export')")
         out = {key: snap[key] for key in ("position", "velocity", "radius", "material")
                if key in snap}
         out["time"] = snap["time"]
-        out["index"] = names.index(names[k])
-        out["position0"] = f["snapshots"][names[0]]["position"][()]
+        out["index"] = k % n
+        out["position0"] = read_snapshot(f, 0)["position"]
         out["y0"] = out["position0"][:, 1]
         walls = np.zeros((0, 2, 2))
         if snap["walls"] is not None:

@@ -1,5 +1,5 @@
-"""Exporting the snapshots of a run (``/snapshots`` of RUN.h5) to formats other tools read as
-they are (``granflow export``; docs/output-format.md):
+"""Exporting the snapshots of a run (``/particles/all`` of RUN.h5, or ``/snapshots`` of older
+files) to formats other tools read as they are (``granflow export``; docs/output-format.md):
 
 * ``vtk``: VTK XML PolyData, per snapshot ``RUN_<k>.vtp`` (particles as vertices with their
   arrays) and ``RUN_walls_<k>.vtp`` (the walls present then: lines in 2D, triangles in 3D),
@@ -24,7 +24,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from granflow.io.snapshots import iter_snapshots
+from granflow.io.snapshots import iter_snapshots, snapshot_count
 
 FORMATS = ("vtk", "lammps-dump", "csv")
 
@@ -203,8 +203,8 @@ def export_run(h5_path: str | Path, fmt: str, out_dir: str | Path) -> list[Path]
     if not h5_path.exists():
         raise FileNotFoundError(f"no such output file: {h5_path}")
     with h5py.File(h5_path, "r") as f:
-        if not len(f.get("snapshots", {})):
-            raise ValueError(f"{h5_path}: no /snapshots (add a 'snapshots' diagnostic to the "
+        if not snapshot_count(f):
+            raise ValueError(f"{h5_path}: no snapshots (add a 'snapshots' diagnostic to the "
                              "config)")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

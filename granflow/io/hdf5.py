@@ -4,8 +4,8 @@
                               kernel (combination), dt, n_steps, created
     /timeseries/<name> one dataset per column ("t" and the quantities), attrs units
     /tables/<name>     one dataset per column (e.g. collisions)
-    /snapshots/<k>     position (N,D), velocity (N,3), spin, radius, material, force (N,3), id,
-                       removed, wall_points, wall_cells, wall_row; attr time
+    /h5md, /particles/all/<element>/{step,time,value}, /walls/mesh, /observables
+                       the H5MD 1.1 layout of the snapshots and time series (granflow/io/h5md.py)
     /walls             segment end points a, b (final), wall id per segment (slot engine:
                        kind, geometry, id per primitive)
     /summary           attrs: measured quantities at the end of the run
@@ -24,7 +24,8 @@ import h5py
 import numpy as np
 
 import granflow
-from granflow.io.xdmf import describe, write_xdmf
+from granflow.io import h5md
+from granflow.io.xdmf import describe_file, write_xdmf
 
 
 class RunWriter:
@@ -40,9 +41,8 @@ class RunWriter:
         self.f.attrs["created"] = time.strftime("%Y-%m-%dT%H:%M:%S%z")
         for k, v in attrs.items():
             self.f.attrs[k] = v
+        h5md.write_metadata(self.f)
         self.snapshot_times: list[float] = []
-        self.snapshot_sizes: list[int] = []
-        self.snapshot_entries: list[dict] = []  # what the XDMF sidecar says of each snapshot
 
     @classmethod
     def reopen(cls, path: str | Path, snapshots: int) -> RunWriter:
@@ -54,20 +54,26 @@ class RunWriter:
         if not self.path.exists():
             raise FileNotFoundError(f"output file '{path}' of the checkpointed run is missing")
         self.f = h5py.File(self.path, "a")
+        if "snapshots" in self.f:
+            self.f.close()
+            raise ValueError(f"'{path}' holds snapshots in the layout of granflow before H5MD; "
+                             "resume it with the version that wrote it, or convert it first "
+                             "(granflow upgrade OLD.h5 NEW.h5)")
+        self.clear_results()
+        h5md.truncate(self.f, snapshots)
+        n = h5md.frame_count(self.f)
+        self.snapshot_times = (self.f[h5md.PARTICLES]["position/time"][()].tolist()
+                               if n else [])
+        self.f.attrs["resumed"] = int(self.f.attrs.get("resumed", 0)) + 1
+        return self
+
+    def clear_results(self) -> None:
+        """Remove what is written at the end of a run (and at checkpoints): time series with
+        their H5MD observables, tables, summary."""
+        h5md.drop_observables(self.f)
         for group in ("timeseries", "tables", "summary"):
             if group in self.f:
                 del self.f[group]
-        self.snapshot_times, self.snapshot_sizes, self.snapshot_entries = [], [], []
-        snaps = self.f.get("snapshots")
-        for name in sorted(snaps) if snaps is not None else []:
-            if int(name) >= snapshots:
-                del snaps[name]
-            else:
-                self.snapshot_times.append(float(snaps[name].attrs["time"]))
-                self.snapshot_sizes.append(len(snaps[name]["position"]))
-                self.snapshot_entries.append(describe(snaps[name]))
-        self.f.attrs["resumed"] = int(self.f.attrs.get("resumed", 0)) + 1
-        return self
 
     def timeseries(self, name: str, columns: dict[str, np.ndarray], units: str = "SI",
                    description: str = "") -> None:
@@ -76,6 +82,8 @@ class RunWriter:
         g.attrs["description"] = description or ""
         for k, v in columns.items():
             g.create_dataset(k, data=np.asarray(v))
+        dt = self.f.attrs.get("dt")
+        h5md.link_observables(self.f, name, float(dt) if dt is not None else None)
 
     def table(self, name: str, columns: dict[str, np.ndarray], description: str = "") -> None:
         g = self.f.require_group("tables").create_group(name)
@@ -83,23 +91,33 @@ class RunWriter:
         for k, v in columns.items():
             g.create_dataset(k, data=np.asarray(v))
 
-    def snapshot(self, t: float, arrays: dict[str, np.ndarray]) -> None:
-        k = len(self.snapshot_times)
-        g = self.f.require_group("snapshots").create_group(f"{k:06d}")
-        g.attrs["time"] = t
-        for name, a in arrays.items():
-            g.create_dataset(name, data=np.asarray(a))
+    def box(self, boundary: list[str], edges, lower, run_dimension: int) -> None:
+        """The particles' box (H5MD, 3 axes): "periodic" or "none" per axis, lengths and lower
+        corner (m), and the run's dimension (2 or 3)."""
+        h5md.write_box(self.f, boundary, edges, lower, run_dimension)
+
+    def snapshot(self, t: float, arrays: dict[str, np.ndarray], step: int,
+                 walls: tuple | None = None) -> None:
+        """Append one snapshot at time ``t`` (s), step ``step``: the per-particle ``arrays``
+        (config order) and the walls present, (points, cells, row) or None."""
+        k = h5md.append_frame(self.f, step, t, arrays)
+        if walls is not None:
+            h5md.append_walls(self.f, *walls)
         self.snapshot_times.append(t)
-        self.snapshot_sizes.append(len(arrays["position"]))
-        self.snapshot_entries.append(describe(g))
         self.f.flush()
         if k % 20 == 0:  # keep the sidecar current without rewriting it at every snapshot
-            write_xdmf(self.path, self.snapshot_entries)
+            write_xdmf(self.path, describe_file(self.f))
+
+    def _wall_group(self) -> h5py.Group:
+        """``/walls`` without its definition datasets (the per-snapshot ``mesh`` stays)."""
+        g = self.f.require_group("walls")
+        for k in ("a", "b", "id", "kind", "geometry"):
+            if k in g:
+                del g[k]
+        return g
 
     def walls(self, a: np.ndarray, b: np.ndarray, ids: list[str]) -> None:
-        if "walls" in self.f:
-            del self.f["walls"]
-        g = self.f.create_group("walls")
+        g = self._wall_group()
         g.create_dataset("a", data=a)
         g.create_dataset("b", data=b)
         g.create_dataset("id", data=np.array(ids, dtype="S"))
@@ -107,9 +125,7 @@ class RunWriter:
     def wall_shapes(self, kind: np.ndarray, geo: np.ndarray, ids: list[str]) -> None:
         """The slot engine's walls: kind (granflow.engine.constants WALL_*) and geometry rows
         (m) per primitive, and the wall id of each."""
-        if "walls" in self.f:
-            del self.f["walls"]
-        g = self.f.create_group("walls")
+        g = self._wall_group()
         g.create_dataset("kind", data=kind)
         g.create_dataset("geometry", data=geo)
         g.create_dataset("id", data=np.array(ids, dtype="S"))
@@ -123,7 +139,7 @@ class RunWriter:
 
     def close(self) -> None:
         if self.snapshot_times:
-            write_xdmf(self.path, self.snapshot_entries)
+            write_xdmf(self.path, describe_file(self.f))
         if self.f:
             self.f.close()
             self.f = None

@@ -1,52 +1,90 @@
-"""Reading the ``/snapshots`` of an output file (layout in docs/output-format.md), the current
-layout and the earlier one alike.
+"""Reading the snapshots of an output file (layout in docs/output-format.md): the H5MD layout
+written now (``/particles/all``, granflow/io/h5md.py) and the two layouts before it (one group
+``/snapshots/<k>`` per snapshot).
 
-Snapshots written before vectors had three components hold 2D velocity and force as (N, 2),
-and no ``id``, ``removed`` or wall cells; ``read_snapshot`` gives every snapshot the current
-shape: velocity and force (N, 3) (z = 0 in 2D), id (the config index), removed (0 where not
-stored), and the wall cells when stored (else ``None``).
+Every reader in granflow goes through ``snapshot_count``, ``snapshot_times`` and
+``read_snapshot``, which give every snapshot the same shape whatever the layout: velocity and
+force (N, 3) (z = 0 in 2D), ``material`` (the H5MD ``species``), id (the config index),
+removed (0 where not stored), and the wall cells when stored (else ``None``). Files of the
+earliest layout hold 2D velocity and force as (N, 2) and no id, removed or wall cells.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from granflow.io.xdmf import WALL_DATASETS
+from granflow.io import h5md
+
+# the per-snapshot wall datasets of the layout before H5MD
+LEGACY_WALL_DATASETS = ("wall_points", "wall_cells", "wall_row")
 
 
-def snapshot_names(f) -> list[str]:
-    """The snapshot group names of an open h5py file, in time order (empty if none)."""
-    snaps = f.get("snapshots")
-    return sorted(snaps.keys()) if snaps is not None else []
+def is_legacy(f) -> bool:
+    """Whether an open h5py file holds its snapshots in the layout before H5MD."""
+    return "snapshots" in f and h5md.PARTICLES not in f
 
 
-def _three(a: np.ndarray) -> np.ndarray:
-    a = np.asarray(a, float)
-    if a.ndim == 2 and a.shape[1] == 2:
-        return np.column_stack([a, np.zeros(len(a))])
-    return a
+def _legacy_names(f) -> list[str]:
+    return sorted(f["snapshots"].keys())
 
 
-def read_snapshot(f, name: str) -> dict:
-    """Snapshot ``name`` of an open h5py file as a dict of arrays: time (s), position (N, D),
-    velocity and force (N, 3), spin ((N,) in 2D, (N, 3) in 3D), radius, material, id, removed,
-    and walls = (points, cells, row) or None (see granflow/io/wall_mesh.py)."""
-    g = f["snapshots"][name]
-    out = {k: g[k][()] for k in g if k not in WALL_DATASETS}
-    n = len(out["position"])
+def snapshot_count(f) -> int:
+    """The number of snapshots of an open h5py file (0 if none)."""
+    return len(_legacy_names(f)) if is_legacy(f) else h5md.frame_count(f)
+
+
+def snapshot_times(f) -> np.ndarray:
+    """The times (s) of the snapshots of an open h5py file, in order."""
+    if is_legacy(f):
+        return np.array([f["snapshots"][k].attrs["time"] for k in _legacy_names(f)], float)
+    if not h5md.frame_count(f):
+        return np.zeros(0)
+    return f[h5md.PARTICLES]["position/time"][()]
+
+
+def _read_legacy(f, k: int) -> dict:
+    g = f["snapshots"][_legacy_names(f)[k]]
+    out = {name: g[name][()] for name in g if name not in LEGACY_WALL_DATASETS}
     out["time"] = float(g.attrs["time"])
-    for k in ("velocity", "force"):
-        if k in out:
-            out[k] = _three(out[k])
+    out["walls"] = (tuple(g[name][()] for name in LEGACY_WALL_DATASETS)
+                    if all(name in g for name in LEGACY_WALL_DATASETS) else None)
+    return out
+
+
+def _read_h5md(f, k: int) -> dict:
+    g = f[h5md.PARTICLES]
+    out = {h5md.SNAPSHOT_NAMES.get(name, name): g[name]["value"][k] for name in g
+           if name != "box"}
+    dim = int(g["box"].attrs["run_dimension"]) if "box" in g else out["position"].shape[1]
+    out["position"] = out["position"][:, :dim]  # 2D runs are stored with z = 0
+    out["time"] = float(g["position/time"][k])
+    out["step"] = int(g["position/step"][k])
+    out["walls"] = h5md.read_walls(f, k)
+    return out
+
+
+def read_snapshot(f, k: int) -> dict:
+    """Snapshot ``k`` (0 the first; negative counts from the end) of an open h5py file as a
+    dict of arrays: time (s), position (N, D), velocity and force (N, 3), spin ((N,) in 2D,
+    (N, 3) in 3D), radius, material, id, removed, and walls = (points, cells, row) or None
+    (see granflow/io/wall_mesh.py); ``step`` too where the file stores it."""
+    n_snaps = snapshot_count(f)
+    if not -n_snaps <= k < n_snaps:
+        raise IndexError(f"snapshot {k}: the file has {n_snaps} snapshots "
+                         f"(allowed: {-n_snaps} .. {n_snaps - 1})")
+    k %= n_snaps
+    out = _read_legacy(f, k) if is_legacy(f) else _read_h5md(f, k)
+    n = len(out["position"])
+    for name in ("velocity", "force"):
+        if name in out and out[name].shape[1] == 2:
+            out[name] = h5md.as_three(out[name])
     if "spin" in out and out["spin"].ndim == 2 and out["spin"].shape[1] == 1:
         out["spin"] = out["spin"].reshape(n)
     out.setdefault("id", np.arange(n, dtype=np.int64))
     out.setdefault("removed", np.zeros(n, np.int8))
-    out["walls"] = (tuple(g[k][()] for k in WALL_DATASETS)
-                    if all(k in g for k in WALL_DATASETS) else None)
     return out
 
 
 def iter_snapshots(f):
-    """(name, snapshot dict) of every snapshot of an open h5py file, in time order."""
-    for name in snapshot_names(f):
-        yield name, read_snapshot(f, name)
+    """(index, snapshot dict) of every snapshot of an open h5py file, in time order."""
+    for k in range(snapshot_count(f)):
+        yield k, read_snapshot(f, k)

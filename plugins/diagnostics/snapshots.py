@@ -4,9 +4,11 @@ nothing already recorded; the output's XDMF sidecar lets ParaView open them dire
 Each snapshot holds, in config order (row k is particle k of the config): position, velocity,
 spin, radius, material, force, the particle ``id`` (its config index) and ``removed`` (1 once it
 fell below the sink and was frozen), and the walls present at that time, drawn as cells
-(``wall_points``, ``wall_cells``, ``wall_row``: see granflow/io/wall_mesh.py). Vectors are
-stored with three components (z = 0 in 2D) so that VTK-based readers see them as vectors;
-positions keep the run's dimension. Layout: docs/output-format.md.
+(``wall_points``, ``wall_cells``, ``wall_row``: see granflow/io/wall_mesh.py). Positions and
+vectors are stored with three components (z = 0 in 2D) so that VTK-based readers see them as
+vectors and H5MD readers a 3D box. They are appended to the H5MD elements of
+``/particles/all`` (granflow/io/h5md.py), with the box (periodic or open per axis) written at
+the first one. Layout: docs/output-format.md.
 """
 from __future__ import annotations
 
@@ -16,22 +18,12 @@ import numpy as np
 from granflow_plugins.diagnostics._interval import IntervalParams
 
 from granflow.engine.constants import FIX_REMOVED
-from granflow.io import wall_mesh
+from granflow.io import h5md, wall_mesh
 from granflow.plugin_api import Diagnostic
 
 
 class SnapshotParams(IntervalParams):
     kind: Literal["snapshots"] = "snapshots"
-
-
-def as_3_vectors(a: np.ndarray) -> np.ndarray:
-    """(N, 2) or (N, 3) vectors as (N, 3), z = 0 for 2D ones."""
-    a = np.asarray(a, float)
-    if a.shape[1] == 3:
-        return a.copy()
-    out = np.zeros((len(a), 3))
-    out[:, : a.shape[1]] = a
-    return out
 
 
 class Snapshots(Diagnostic):
@@ -47,7 +39,19 @@ class Snapshots(Diagnostic):
         self.wall_extent = None
 
     def start(self, sim):
+        if sim.out is not None and self.count == 0:
+            sim.out.box(*self.box(sim))
         self.sample(sim)
+
+    def box(self, sim):
+        """(boundary, edges, lower, run dimension) of the H5MD box (3D, z = 0 in 2D runs): a
+        periodic axis is its interval (m), an open one the extent of the particles and walls
+        now."""
+        st = sim.state
+        dim = st.pos.shape[1]
+        periodic = [getattr(sim.cfg.domain, f"periodic_{axis}") if a < dim else None
+                    for a, axis in enumerate("xyz")]
+        return (*h5md.box_of(periodic, h5md.as_three(st.pos), st.rad, self.walls(sim)[0]), dim)
 
     def walls(self, sim):
         """(points, cells, row) of the walls present now (see granflow/io/wall_mesh.py)."""
@@ -73,11 +77,11 @@ class Snapshots(Diagnostic):
         spin = spin.reshape(n) if dim == 2 else spin
         points, cells, row = self.walls(sim)
         sim.out.snapshot(sim.time, {
-            "position": order(st.pos), "velocity": as_3_vectors(order(st.vel)),
+            "position": h5md.as_three(order(st.pos)), "velocity": h5md.as_three(order(st.vel)),
             "spin": spin, "radius": order(st.rad), "material": order(st.mat),
-            "force": as_3_vectors(order(st.frc)), "id": np.arange(n, dtype=np.int64),
-            "removed": ((order(st.fix) & FIX_REMOVED) != 0).astype(np.int8),
-            "wall_points": points, "wall_cells": cells, "wall_row": row})
+            "force": h5md.as_three(order(st.frc)), "id": np.arange(n, dtype=np.int64),
+            "removed": ((order(st.fix) & FIX_REMOVED) != 0).astype(np.int8)},
+            step=sim.step, walls=(points, cells, row))
         self.count += 1
 
     def report(self):

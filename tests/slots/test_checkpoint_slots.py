@@ -13,6 +13,7 @@ from granflow.engine import constants as K
 from granflow.engine.simulation import RunInterrupted
 from granflow.experiment import resume_experiment, run_experiment
 from granflow.io import checkpoint
+from granflow.io.snapshots import snapshot_times
 from tests.slots.test_engine3d import _bed
 
 INTERRUPT_STEP = 1300
@@ -30,7 +31,7 @@ def _cfg(at_step):
 def _series(path):
     with h5py.File(path) as f:
         return ({k: f["timeseries/history"][k][()] for k in f["timeseries/history"]},
-                f["timeseries/energy/balance"][()], sorted(f["snapshots"]))
+                f["timeseries/energy/balance"][()], snapshot_times(f).tolist())
 
 
 @pytest.mark.skipif(os.name == "nt", reason="SIGINT to self")
