@@ -51,6 +51,9 @@ def main(args) -> int:
               "are used", file=sys.stderr)
     try:
         out = run_sweep(plan, scheduler=args.scheduler, workers=args.workers)
+    except SweepError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     except (OSError, TimeoutError) as exc:
         if not args.scheduler:
             raise

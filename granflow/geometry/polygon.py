@@ -1,5 +1,10 @@
 """Vectorised helpers on 2D polygons.
 
+Polygon-polygon intersections (set-up time: exclusion regions, porosity regions) go through
+shapely; the per-point tests stay here in numpy (and numba), and the exact area of a disk
+inside a polygon is granflow_plugins.diagnostics.porosity.disk_polygon_area (closed form,
+which shapely would only approximate with a buffered polygon).
+
 A polygon is a ``(k, 2)`` float array of vertices in metres, implicitly closed (the last vertex
 joins the first); either orientation. A two-vertex "polygon" is a line segment: it has zero area
 and contains no point, but has a boundary (this is how a thin two-sided baffle is excluded from
@@ -90,76 +95,21 @@ def distance_to_boundary(poly, pts) -> np.ndarray:
     return np.sqrt(np.min(np.einsum("nkj,nkj->nk", foot, foot), axis=1))
 
 
-def _ccw(poly) -> np.ndarray:
-    p = as_polygon(poly)
-    return p[::-1].copy() if signed_area(p) < 0 else p
-
-
-def _split_edges(p: np.ndarray, q: np.ndarray):
-    """The edges of ``p`` cut at every crossing with an edge of ``q``: start and end points of
-    the pieces, ``(m, 2)`` each."""
-    starts, ends = [], []
-    k, kq = p.shape[0], q.shape[0]
-    for i in range(k):
-        a, b = p[i], p[(i + 1) % k]
-        d = b - a
-        ts = [0.0, 1.0]
-        for j in range(kq):
-            c, e = q[j], q[(j + 1) % kq]
-            f = e - c
-            den = d[0] * f[1] - d[1] * f[0]
-            ac = c - a
-            if den != 0.0:
-                t = (ac[0] * f[1] - ac[1] * f[0]) / den
-                s = (ac[0] * d[1] - ac[1] * d[0]) / den
-                if 0.0 < t < 1.0 and -1e-12 <= s <= 1.0 + 1e-12:
-                    ts.append(t)
-            else:                               # parallel: cut where q's ends project onto pq
-                dd = float(d @ d)
-                for pt in (c, e):
-                    t = float((pt - a) @ d) / dd
-                    if 0.0 < t < 1.0:
-                        ts.append(t)
-        ts = np.unique(ts)
-        starts.append(a + ts[:-1, None] * d)
-        ends.append(a + ts[1:, None] * d)
-    return np.concatenate(starts), np.concatenate(ends)
-
-
 def intersection_area(p, q) -> float:
-    """Area (m^2) of the intersection of two simple polygons (either may be non-convex).
+    """Area (m^2) of the intersection of two simple polygons (either may be non-convex, either
+    orientation), by shapely (GEOS) at set-up time; 0 when either is a segment. A polygon
+    whose edges cross is refused (its interior is ambiguous)."""
+    import shapely
 
-    The intersection's boundary is made of the pieces of each polygon's edges lying inside the
-    other; its area is the shoelace sum over those pieces (both polygons taken counter-clockwise).
-    Pieces shared by both boundaries count once, when the two run the same way (interiors on the
-    same side). 0 when either is a segment.
-    """
     p, q = as_polygon(p), as_polygon(q)
     if p.shape[0] < 3 or q.shape[0] < 3:
         return 0.0
-    p, q = _ccw(p), _ccw(q)
-    scale = min(np.ptp(p, axis=0).max(), np.ptp(q, axis=0).max())
-    tol = 1e-9 * max(scale, 1e-300)
-    total = 0.0
-    for first, (a, b) in enumerate((_split_edges(p, q), _split_edges(q, p))):
-        other = q if first == 0 else p
-        mid = 0.5 * (a + b)
-        on_edge = distance_to_boundary(other, mid) <= tol
-        inside = contains(other, mid) & ~on_edge
-        keep = inside.copy()
-        if first == 0 and on_edge.any():
-            # shared boundary: keep the piece when the other polygon's edge there runs the same way
-            oa = other
-            ob = np.roll(other, -1, axis=0)
-            od = ob - oa
-            for i in np.flatnonzero(on_edge):
-                rel = mid[i] - oa
-                t = np.clip(np.einsum("kj,kj->k", rel, od) / np.einsum("kj,kj->k", od, od), 0, 1)
-                dist = np.hypot(*(rel - t[:, None] * od).T)
-                j = int(np.argmin(dist))
-                keep[i] = float(np.dot(b[i] - a[i], od[j])) > 0.0
-        total += 0.5 * float(np.sum(a[keep, 0] * b[keep, 1] - b[keep, 0] * a[keep, 1]))
-    return max(total, 0.0)
+    shapes = [shapely.Polygon(v) for v in (p, q)]
+    for v, shape in zip((p, q), shapes, strict=True):
+        if not shape.is_valid:
+            raise ValueError(f"polygon {v.tolist()} is not simple ({shapely.is_valid_reason(shape)})"
+                             ": give its vertices in order around it, without crossing edges")
+    return float(shapely.intersection(*shapes).area)
 
 
 # --- single-point kernels for numba ------------------------------------------------------------

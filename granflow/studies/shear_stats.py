@@ -1,7 +1,8 @@
-"""Small numpy-only statistics helpers for the shear-test analysis.
+"""Small statistics helpers for the shear-test analysis.
 
-Least squares with parameter covariance, Student-t quantiles (scipy when installed, otherwise a
-Cornish-Fisher expansion), a bracketing scalar minimiser and bisection.
+Least squares with parameter covariance, Student-t quantiles (scipy.stats, a runtime
+dependency: the confidence intervals do not depend on what else is installed), a bracketing
+scalar minimiser and bisection.
 """
 from __future__ import annotations
 
@@ -44,55 +45,13 @@ def fit_line(x: np.ndarray, y: np.ndarray) -> LineFit:
 
 
 def t_quantile(p: float, dof: int) -> float:
-    """Quantile of Student's t distribution (two-sided 95 % CI: p = 0.975).
-
-    Uses scipy.stats when available; otherwise the Cornish-Fisher expansion about the normal
-    quantile (error below 1e-3 for dof >= 5, about 1 % at dof = 3).
-    """
+    """Quantile of Student's t distribution (two-sided 95 % CI: p = 0.975), from scipy.stats;
+    nan for dof <= 0."""
     if dof <= 0:
         return math.nan
-    try:
-        from scipy import stats
-    except ImportError:
-        return _t_quantile_expansion(p, dof)
+    from scipy import stats  # imported here: scipy.stats takes a while to import
+
     return float(stats.t.ppf(p, dof))
-
-
-def _normal_quantile(p: float) -> float:
-    """Inverse standard normal CDF (Acklam's rational approximation, |error| < 1.2e-9)."""
-    a = (-3.969683028665376e01, 2.209460984245205e02, -2.759285104469687e02,
-         1.383577518672690e02, -3.066479806614716e01, 2.506628277459239e00)
-    b = (-5.447609879822406e01, 1.615858368580409e02, -1.556989798598866e02,
-         6.680131188771972e01, -1.328068155288572e01)
-    c = (-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e00,
-         -2.549732539343734e00, 4.374664141464968e00, 2.938163982698783e00)
-    d = (7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e00,
-         3.754408661907416e00)
-    if not 0.0 < p < 1.0:
-        raise ValueError("p must be in (0, 1)")
-    lo = 0.02425
-    if p < lo:
-        q = math.sqrt(-2 * math.log(p))
-        return (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) / (
-            (((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1)
-    if p > 1 - lo:
-        return -_normal_quantile(1 - p)
-    q = p - 0.5
-    r = q * q
-    return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q / (
-        ((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1)
-
-
-def _t_quantile_expansion(p: float, dof: int) -> float:
-    z = _normal_quantile(p)
-    v = float(dof)
-    return (
-        z
-        + (z**3 + z) / (4 * v)
-        + (5 * z**5 + 16 * z**3 + 3 * z) / (96 * v**2)
-        + (3 * z**7 + 19 * z**5 + 17 * z**3 - 15 * z) / (384 * v**3)
-        + (79 * z**9 + 776 * z**7 + 1482 * z**5 - 1920 * z**3 - 945 * z) / (92160 * v**4)
-    )
 
 
 def minimize_scalar(

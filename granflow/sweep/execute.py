@@ -410,11 +410,25 @@ class Outcome:
         return sum(all(r.get(k) == v for k, v in match.items()) for r in self.rows)
 
 
+DASK_MISSING = ("granflow sweep runs on Dask, which is not installed: pip install "
+                "'granflow[sweep]' (or dask[distributed]); --dry-run works without it")
+
+
+def require_dask() -> None:
+    """Raise SweepError with the install command when Dask (dask.distributed) is missing: it
+    is an optional extra, ``granflow[sweep]``."""
+    import importlib.util
+
+    if importlib.util.find_spec("dask") is None or importlib.util.find_spec("distributed") is None:
+        raise SweepError([DASK_MISSING], source="granflow sweep", counted=False)
+
+
 def run_sweep(plan: Plan, client=None, scheduler: str | None = None, workers: int | None = None,
               stream=None) -> Outcome:
     """Execute the plan's runs that are not finished yet: on ``client``, or a Client of
     ``scheduler``, or a LocalCluster of ``workers`` (default: spec, else cores //
     threads_per_worker) processes with one task at a time each. Returns the summary."""
+    require_dask()
     stream = stream or sys.stderr
     spec = plan.spec
     plan.directory.mkdir(parents=True, exist_ok=True)

@@ -59,7 +59,7 @@ def test_thesis_json_fields(thesis_run):
 def test_thesis_loci_match_independent_construction(thesis_run):
     """Re-derive every locus from the CSVs with numpy/scipy: least-squares line, then the Mohr
     circle through the pre-shear point found by root-finding on the tangent point."""
-    optimize = pytest.importorskip("scipy.optimize")
+    from scipy import optimize
     _, data, _ = thesis_run
     for e in data["yield_loci"]:
         cols = _read(e["file"])
@@ -87,7 +87,7 @@ def test_thesis_loci_match_independent_construction(thesis_run):
 
 def test_thesis_wall_matches_curve_fit(thesis_run):
     """Low loads (<= 3.9 kPa, where the thesis finds the criterion valid): compare with scipy."""
-    optimize = pytest.importorskip("scipy.optimize")
+    from scipy import optimize
     _, data, _ = thesis_run
     for w in data["wall"]:
         if w["sigma_w"] > 4.0:

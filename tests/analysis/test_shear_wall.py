@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from granflow.studies import shear
-from granflow.studies.shear_stats import _t_quantile_expansion, t_quantile
+from granflow.studies.shear_stats import t_quantile
 
 
 def roberts(v_mm_s, beta, gamma_m_s, tau0):
@@ -91,9 +91,9 @@ def test_wall_yield_loci_per_band():
     assert static.phi_w == pytest.approx(np.arctan([1.5 / 2.0, 3.5 / 6.0]))
 
 
-@pytest.mark.parametrize("dof", [3, 5, 10, 16, 40])
-def test_t_quantile_expansion(dof):
-    scipy_stats = pytest.importorskip("scipy.stats")
-    exact = scipy_stats.t.ppf(0.975, dof)
-    assert t_quantile(0.975, dof) == pytest.approx(exact, rel=1e-9)
-    assert _t_quantile_expansion(0.975, dof) == pytest.approx(exact, rel=1e-2 if dof < 5 else 1e-3)
+# two-sided 95 % Student t quantiles from the printed tables (6 significant digits)
+@pytest.mark.parametrize("dof, table", [(3, 3.18245), (5, 2.57058), (10, 2.22814),
+                                        (16, 2.11991), (40, 2.02108)])
+def test_t_quantile_matches_the_tables(dof, table):
+    assert t_quantile(0.975, dof) == pytest.approx(table, rel=5e-6)
+    assert np.isnan(t_quantile(0.975, 0))

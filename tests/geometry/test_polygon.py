@@ -102,3 +102,54 @@ def test_numba_kernels_agree_with_numpy(pts):
         assert polygon.distance_nb(verts, 0, 6, x, y) == pytest.approx(d, abs=1e-12)
         assert polygon.distance_nb(verts, 6, 8, x, y) == pytest.approx(ds, abs=1e-12)
         assert not polygon.contains_nb(verts, 6, 8, x, y)
+
+
+def _clip_convex(subject, clip):
+    """Sutherland-Hodgman: ``subject`` (any simple polygon) clipped by the convex
+    counter-clockwise polygon ``clip``; exact for a convex subject."""
+    out = [np.asarray(v, float) for v in subject]
+    k = len(clip)
+    for i in range(k):
+        a, b = clip[i], clip[(i + 1) % k]
+
+        def side(p, a=a, b=b):
+            return (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+
+        pts, out = out, []
+        for j, cur in enumerate(pts):
+            prev = pts[j - 1]
+            sc, sp = side(cur), side(prev)
+            if sc >= 0:
+                if sp < 0:
+                    out.append(prev + (cur - prev) * sp / (sp - sc))
+                out.append(cur)
+            elif sp >= 0:
+                out.append(prev + (cur - prev) * sp / (sp - sc))
+        if not out:
+            return 0.0
+    return polygon.area(np.array(out)) if len(out) >= 3 else 0.0
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(coord, coord), min_size=3, max_size=3),
+       st.floats(0.0, 2 * np.pi), st.floats(0.1, 3.0))
+def test_intersection_area_equals_convex_clipping_to_round_off(tri, angle, size):
+    """shapely's intersection of a triangle with a rotated rectangle against an independent
+    exact construction (both convex): equal to 1e-12 of the triangle's area."""
+    tri = np.array(tri)
+    if polygon.area(tri) < 1e-6:
+        return
+    c, s = np.cos(angle), np.sin(angle)
+    rect = np.array([[-1.0, -0.5], [1.0, -0.5], [1.0, 0.5], [-1.0, 0.5]]) * size
+    rect = rect @ np.array([[c, s], [-s, c]])
+    expected = _clip_convex(tri, rect)
+    assert abs(polygon.intersection_area(tri, rect) - expected) <= 1e-12 * polygon.area(tri)
+    assert abs(polygon.intersection_area(rect[::-1], tri[::-1]) - expected) <= (
+        1e-12 * polygon.area(tri))
+
+
+def test_intersection_area_refuses_a_polygon_with_crossing_edges():
+    bow_tie = np.array([[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]])
+    with pytest.raises(ValueError, match="not simple"):
+        polygon.intersection_area(bow_tie, SQUARE)
+    assert polygon.intersection_area(np.array([[0.0, 0.0], [1.0, 1.0]]), SQUARE) == 0.0

@@ -29,7 +29,8 @@ from granflow.sweep.execute import prepare, run_one, run_sweep
 from granflow.sweep.spec import SweepError, SweepSpec, adopt_existing, expand, params_digest
 from tests.conftest import two_balls
 
-distributed = pytest.importorskip("distributed")
+# Dask comes with the dev extra (granflow[sweep] for users); these tests are not skipped
+# without it, so CI cannot pass without running them
 
 HOOKS = '''
 import os
