@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import copy
 
+import pytest
+
 from granflow.experiment import run_experiment
 from tests.conftest import build
 
@@ -95,3 +97,12 @@ def run_case(name: str, path) -> dict:
     raw = CASES[name]()
     run_experiment(build(raw), path, echo=lambda *a: None, progress=False)
     return raw
+
+
+@pytest.fixture(scope="module", params=sorted(CASES), name="case")
+def case_fixture(request, tmp_path_factory):
+    """(case name, output path, raw config) of each case, run once per test module (import
+    it into the module: ``from tests.output_runs import case_fixture``)."""
+    path = tmp_path_factory.mktemp(request.param) / "run.h5"
+    raw = run_case(request.param, path)
+    return request.param, path, raw

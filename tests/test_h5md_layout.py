@@ -16,14 +16,8 @@ from granflow.io import h5md, h5md_check
 from granflow.io.hdf5 import RunWriter
 from granflow.io.snapshots import iter_snapshots, read_snapshot, snapshot_count
 from tests import output_runs as runs
+from tests.output_runs import case_fixture  # noqa: F401 (the fixture "case")
 from tests.test_snapshot_layout_compat import old_layout_file
-
-
-@pytest.fixture(scope="module", params=sorted(runs.CASES))
-def case(request, tmp_path_factory):
-    path = tmp_path_factory.mktemp(request.param) / "run.h5"
-    raw = runs.run_case(request.param, path)
-    return request.param, path, raw
 
 
 def test_output_conforms_to_h5md(case):
@@ -77,7 +71,8 @@ def test_trajectory_is_a_column_and_removed_particles_keep_their_row(case):
         assert frozen[0][up] < runs.SINK
 
 
-def test_observables_link_the_time_series(tmp_path):
+def test_observables_link_the_time_series(tmp_path, monkeypatch):
+    monkeypatch.setenv("GRANFLOW_AUTHOR", "A. Author")
     path = tmp_path / "obs.h5"
     w = RunWriter(path, "", [], dt=0.5)
     w.timeseries("energy", {"t": np.array([0.5, 1.0, 2.0]), "kinetic": np.array([1.0, 2, 3])},
@@ -89,6 +84,7 @@ def test_observables_link_the_time_series(tmp_path):
         assert el["value"] == f["timeseries/energy/kinetic"]  # a link, not a copy
         assert el["time"] == f["timeseries/energy/t"]
         assert el["step"][()].tolist() == [1, 2, 4] and el["value"].attrs["unit"] == "J"
+        assert f["h5md/author"].attrs["name"] == "A. Author"
 
 
 def _frames(path, n_frames, n=3, walls=True):
@@ -142,6 +138,11 @@ def test_periodic_box_truncation_and_refused_frames(tmp_path):
         assert h5md_check.problems(f) == []
         assert f["particles/all/position/step"][()].tolist() == [0, 10, 20]
         assert read_snapshot(f, -1)["walls"][0].tolist() == [[1.0, 1.0]]
+    with h5py.File(path, "a") as f:  # back to no frames: the box stays, frames append again
+        h5md.truncate(f, 0)
+        assert snapshot_count(f) == 0 and "walls/mesh" not in f
+        h5md.append_frame(f, 0, 0.0, {"position": np.zeros((3, 3))})
+        assert h5md_check.problems(f) == [] and len(f["particles/all/box/edges/value"]) == 1
 
 
 @pytest.mark.parametrize("damage, found", [

@@ -11,16 +11,10 @@ import pytest
 from granflow.cli.plot import load_snapshot
 from granflow.io.snapshots import iter_snapshots
 from tests import output_runs as runs
+from tests.output_runs import case_fixture  # noqa: F401 (the fixture "case")
 
 vtk = pytest.importorskip("vtk")
 from vtk.util.numpy_support import vtk_to_numpy  # noqa: E402
-
-
-@pytest.fixture(scope="module", params=sorted(runs.CASES))
-def case(request, tmp_path_factory):
-    path = tmp_path_factory.mktemp(request.param) / "run.h5"
-    raw = runs.run_case(request.param, path)
-    return request.param, path, raw
 
 
 def read_xdmf(path):

@@ -31,6 +31,7 @@ are granflow's own); ``granflow.io.h5md_check`` checks a file against the specif
 from __future__ import annotations
 
 import getpass
+import os
 
 import h5py
 import numpy as np
@@ -63,6 +64,9 @@ def as_three(a: np.ndarray) -> np.ndarray:
 
 
 def _author() -> str:
+    """The H5MD author: $GRANFLOW_AUTHOR, else the user name the run was started under."""
+    if os.environ.get("GRANFLOW_AUTHOR"):
+        return os.environ["GRANFLOW_AUTHOR"]
     try:
         return getpass.getuser()
     except (KeyError, OSError):  # no user name in the environment or the password database
@@ -125,7 +129,8 @@ def _appendable(g: h5py.Group, name: str, first: np.ndarray) -> h5py.Dataset:
     """A dataset ``name`` in ``g`` growing along a new first axis, holding ``first`` as row 0."""
     first = np.asarray(first)
     row_bytes = max(1, first.nbytes)
-    rows = max(1, min(1024, _FRAME_BYTES // row_bytes)) if first.ndim == 0 else 1
+    # frames per chunk: up to 64 (so a short run's file stays small), at most about 1 MiB
+    rows = max(1, min(64, _FRAME_BYTES // row_bytes))
     inner = first.shape
     if first.ndim and first.nbytes > _FRAME_BYTES:  # split very large frames along N
         n = max(1, _FRAME_BYTES // max(1, first[0].nbytes))
@@ -208,10 +213,10 @@ def append_walls(f: h5py.File, points: np.ndarray, cells: np.ndarray, row: np.nd
         g["step"], g["time"] = pos["step"], pos["time"]
         for name, a in new.items():
             g.create_dataset(name, shape=(0,) + a.shape[1:], dtype=a.dtype,
-                             maxshape=(None,) + a.shape[1:], chunks=(1024,) + a.shape[1:])
+                             maxshape=(None,) + a.shape[1:], chunks=(256,) + a.shape[1:])
         g["points"].attrs["unit"] = UNITS["position"]
         for name in ("point_start", "point_count", "cell_start", "cell_count"):
-            g.create_dataset(name, shape=(0,), maxshape=(None,), dtype=np.int64, chunks=(1024,))
+            g.create_dataset(name, shape=(0,), maxshape=(None,), dtype=np.int64, chunks=(64,))
     if len(g["point_count"]) != k:
         raise ValueError(f"walls of frame {k}: {len(g['point_count'])} frames of walls stored")
     for name, a in new.items():
@@ -240,8 +245,13 @@ def truncate(f: h5py.File, frames: int) -> None:
     if frame_count(f) <= frames:
         return
     g = f[PARTICLES]
-    if frames == 0:
-        del f[PARTICLES]
+    if frames == 0:  # back to the state before the first frame: the box with its first edges
+        for name in [k for k in g if k != "box"]:
+            del g[name]
+        if "box/edges" in g:
+            edges = g["box/edges"]
+            del edges["step"], edges["time"]
+            edges["value"].resize(1, axis=0)
         if WALL_MESH in f:
             del f[WALL_MESH]
         return
