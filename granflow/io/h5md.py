@@ -129,12 +129,14 @@ def _appendable(g: h5py.Group, name: str, first: np.ndarray) -> h5py.Dataset:
     """A dataset ``name`` in ``g`` growing along a new first axis, holding ``first`` as row 0."""
     first = np.asarray(first)
     row_bytes = max(1, first.nbytes)
-    # frames per chunk: up to 64 (so a short run's file stays small), at most about 1 MiB
-    rows = max(1, min(64, _FRAME_BYTES // row_bytes))
+    # frames per chunk: several small frames (up to 64 KiB), one large frame (split along N
+    # beyond 1 MiB), so that writing a snapshot rewrites no chunk written before
+    rows = max(1, min(64, (_FRAME_BYTES // 16) // row_bytes))
     inner = first.shape
     if first.ndim and first.nbytes > _FRAME_BYTES:  # split very large frames along N
-        n = max(1, _FRAME_BYTES // max(1, first[0].nbytes))
-        inner = (min(n, first.shape[0]),) + first.shape[1:]
+        n_max = max(1, _FRAME_BYTES // max(1, first[0].nbytes))
+        pieces = -(-first.shape[0] // n_max)  # equal pieces: no chunk mostly empty
+        inner = (-(-first.shape[0] // pieces),) + first.shape[1:]
     chunks = (rows,) + tuple(max(1, s) for s in inner)
     return g.create_dataset(name, data=first[None], maxshape=(None,) + first.shape,
                             chunks=chunks)
@@ -179,21 +181,24 @@ def append_frame(f: h5py.File, step: int, time: float, arrays: dict[str, np.ndar
             g["box/edges"]["step"], g["box/edges"]["time"] = pos["step"], pos["time"]
         return 0
     pos = g["position"]
-    if step <= pos["step"][-1]:
+    steps = pos["step"]
+    last = int(steps[-1])
+    if step <= last:
         raise ValueError(f"snapshot at step {step}: H5MD steps increase strictly, the last is "
-                         f"{pos['step'][-1]}")
-    missing = {SNAPSHOT_NAMES.get(k, k) for k in g if k != "box"} - set(arrays)
-    if missing:
-        raise ValueError(f"snapshot without {sorted(missing)}: every frame holds every element")
+                         f"{last}")
+    stored = set(g) - {"box"}
+    missing = {SNAPSHOT_NAMES.get(k, k) for k in stored} - set(arrays)
+    extra = [name for name in arrays if ELEMENT_NAMES.get(name, name) not in stored]
+    if missing or extra:
+        raise ValueError(f"snapshot without {sorted(missing)} / with {extra}: every frame holds "
+                         "the elements of the first")
+    values = {name: g[ELEMENT_NAMES.get(name, name)]["value"] for name in arrays}
     for name, a in arrays.items():  # all checked before anything is appended
-        el = ELEMENT_NAMES.get(name, name)
-        if el not in g:
-            raise ValueError(f"snapshot with '{name}', which the first frame did not have")
-        _check_frame(g[el]["value"], a)
-    _append(pos["step"], step)
+        _check_frame(values[name], a)
+    _append(steps, step)
     _append(pos["time"], time)
     for name, a in arrays.items():
-        _append(g[ELEMENT_NAMES.get(name, name)]["value"], a)
+        _append(values[name], a)
     if "box/edges" in g:
         edges = g["box/edges/value"]
         _append(edges, edges[-1])
