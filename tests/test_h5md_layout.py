@@ -189,3 +189,34 @@ def test_upgrade_converts_the_earlier_layout(tmp_path, capsys):
                     "removed"):
             assert np.array_equal(a[key], b[key]), key
     assert new.with_suffix(".xdmf").exists()
+
+
+def test_upgrade_of_the_layout_before_h5md_gives_the_run_back(case, tmp_path):
+    """A run's snapshots written back in the layout of the version before H5MD (one group per
+    snapshot, with 3-vectors, id, removed and wall cells), then upgraded: the same file again."""
+    name, path, _ = case
+    old, new = tmp_path / "before.h5", tmp_path / "after.h5"
+    with h5py.File(path) as f, h5py.File(old, "w") as g:
+        for k, v in f.attrs.items():
+            g.attrs[k] = v
+        f.copy(f["walls"], g, name="walls")
+        del g["walls/mesh"]
+        for k, s in iter_snapshots(f):
+            grp = g.create_group(f"snapshots/{k:06d}")
+            grp.attrs["time"] = s["time"]
+            for key in ("position", "velocity", "spin", "radius", "material", "force", "id",
+                        "removed"):
+                grp[key] = s[key]
+            for key, a in zip(("wall_points", "wall_cells", "wall_row"), s["walls"], strict=True):
+                grp[key] = a
+    assert main(["upgrade", str(old), str(new)]) == 0
+    with h5py.File(path) as a, h5py.File(new) as b:
+        assert h5md_check.problems(b) == []
+        for k in ("position", "velocity", "force", "spin", "radius", "species", "id", "removed",
+                  "box/edges"):
+            assert np.array_equal(a[f"particles/all/{k}/value"][()],
+                                  b[f"particles/all/{k}/value"][()]), k
+        assert np.array_equal(a["particles/all/position/step"][()],
+                              b["particles/all/position/step"][()])
+        for k in ("points", "cells", "row", "cell_start", "cell_count"):
+            assert np.array_equal(a[f"walls/mesh/{k}"][()], b[f"walls/mesh/{k}"][()]), k
