@@ -251,7 +251,10 @@ def _clear_partial(writer) -> None:
             del writer.f[group]
 
 
-def _measured(sim) -> dict[str, float]:
+def measured_quantities(sim) -> dict[str, float]:
+    """What a run has measured so far: the final state (``final.*``), ``run.steps``,
+    ``run.stopped_early``, ``run.removed`` and every diagnostic's ``measured()``: the names
+    that config ``checks`` and sweep outputs refer to."""
     st = sim.state
     measured = final_state(sim)
     measured["run.steps"] = float(sim.step)
@@ -268,7 +271,7 @@ def _flush_partial(writer, sim) -> None:
     _clear_partial(writer)
     for d in sim.diagnostics:
         d.write(sim, writer)
-    writer.summary(_measured(sim), wall_seconds=sim.wall_seconds,
+    writer.summary(measured_quantities(sim), wall_seconds=sim.wall_seconds,
                    stop_reason=sim.stop_reason or "", interrupted=False, partial=True,
                    step=sim.step)
     writer.f.flush()
@@ -355,7 +358,7 @@ def _run(cfg, out_path, echo, progress, resume) -> RunResult:
         raise failed
     try:
         with _signals_deferred():  # a SIGTERM now waits until the output is complete
-            measured = _measured(sim)
+            measured = measured_quantities(sim)
             if writer is not None:
                 _clear_partial(writer)
             for d in sim.diagnostics:  # also without an output file (e.g. pictures' animation)
@@ -440,7 +443,7 @@ def _close_after_failure(sim, writer, failed: BaseException, echo, ckpt_path) ->
             _clear_partial(writer)
             for d in sim.diagnostics:
                 d.write(sim, writer)
-            writer.summary(_measured(sim), wall_seconds=sim.wall_seconds,
+            writer.summary(measured_quantities(sim), wall_seconds=sim.wall_seconds,
                            stop_reason=sim.stop_reason or "", interrupted=False, partial=True,
                            step=sim.step, failed=f"{type(failed).__name__}: {failed}")
         except Exception as exc:  # noqa: BLE001 - the first error is the one to report

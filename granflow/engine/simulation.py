@@ -515,12 +515,13 @@ class Simulation:
     def run(self, progress: Callable[[Simulation], None] | None = None,
             progress_every: float = 1.0,
             checkpoint: Callable[[Simulation], None] | None = None,
-            checkpoint_every: float | None = None) -> None:
-        """Run to the configured end (or until a diagnostic requests a stop), sampling
-        diagnostics at their intervals. ``checkpoint(sim)`` is called a first time after
-        ``min(checkpoint_every, FIRST_CHECKPOINT_AFTER)`` wall-clock seconds, then every
-        ``checkpoint_every`` s, and on Ctrl-C, SIGTERM or SIGHUP, which then raise
-        RunInterrupted; a second such signal interrupts at once (KeyboardInterrupt)."""
+            checkpoint_every: float | None = None, until_step: int | None = None) -> None:
+        """Run to the configured end (or to step ``until_step``, or until a diagnostic requests
+        a stop), sampling diagnostics at their intervals; a later call continues from there.
+        ``checkpoint(sim)`` is called a first time after ``min(checkpoint_every,
+        FIRST_CHECKPOINT_AFTER)`` wall-clock seconds, then every ``checkpoint_every`` s, and
+        on Ctrl-C, SIGTERM or SIGHUP, which then raise RunInterrupted; a second such signal
+        interrupts at once (KeyboardInterrupt)."""
         self.compile()
         self.start_diagnostics()
         interrupted: list[int] = []
@@ -536,10 +537,11 @@ class Simulation:
         last_report = time.perf_counter()
         next_checkpoint = (last_report + min(checkpoint_every, FIRST_CHECKPOINT_AFTER)
                            if checkpoint_every else math.inf)
+        end = self.n_steps if until_step is None else until_step
         try:
-            while self.step < self.n_steps and self.stop_reason is None:
+            while self.step < end and self.stop_reason is None:
                 pending = [n for n in self.next_sample if n is not None]
-                stop = min([self.n_steps, self.step + chunk, *pending])
+                stop = min([end, self.step + chunk, *pending])
                 t0 = time.perf_counter()
                 self.advance(stop - self.step)
                 elapsed = time.perf_counter() - t0
