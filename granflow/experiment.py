@@ -167,17 +167,31 @@ def evaluate_checks(sim: Simulation, measured: dict[str, float]) -> list[CheckRe
 
 
 class Progress:
-    """One line of progress on stderr: simulated time, steps/s and ETA."""
+    """Progress on stderr: simulated time, steps/s and ETA. On a terminal one line redrawn in
+    place at every call (the run loop calls it every ``output.progress_every`` s); elsewhere
+    (a log file, a batch job) a line only every ``LOG_EVERY`` s of wall time or each further
+    ``LOG_FRACTION`` of the run, so an hour-long job logs tens of lines, not thousands."""
+
+    LOG_EVERY = 60.0     # s of wall time between progress lines off a terminal
+    LOG_FRACTION = 0.1   # ... or this fraction of the run, whichever comes first
 
     def __init__(self, stream=None):
         self.stream = stream or sys.stderr
         self.tty = getattr(self.stream, "isatty", lambda: False)()
         self.t0 = time.perf_counter()
         self.step0 = 0
+        self.logged_at = self.t0
+        self.logged_frac = 0.0
 
     def __call__(self, sim: Simulation) -> None:
         frac = sim.step / sim.n_steps
-        elapsed = time.perf_counter() - self.t0
+        now = time.perf_counter()
+        if not self.tty:
+            if (now - self.logged_at < self.LOG_EVERY
+                    and frac - self.logged_frac < self.LOG_FRACTION - 1e-9):
+                return
+            self.logged_at, self.logged_frac = now, frac
+        elapsed = now - self.t0
         rate = (sim.step - self.step0) / elapsed if elapsed > 0 else 0.0
         eta = (sim.n_steps - sim.step) / rate if rate > 0 else math.inf
         bar = "#" * int(30 * frac)
@@ -282,6 +296,8 @@ def _run(cfg, out_path, echo, progress, resume) -> RunResult:
     st = sim.state
     echo(f"granflow run: {cfg.title or 'untitled'}" + (f" (resumed at step {sim.step}, "
                                                        f"t = {sim.time:.6g} s)" if resume else ""))
+    if not out_path:
+        echo("  no output file: nothing is saved (give -o OUT.h5, or output.path in the config)")
     slots = isinstance(sim, SlotSimulation)
     nw = len(st.W.kind) if slots else len(st.wa)
     walls = f"{nw} wall{'s' if nw != 1 else ''}" if slots else f"{nw} wall segments"
@@ -336,6 +352,7 @@ def _run(cfg, out_path, echo, progress, resume) -> RunResult:
     bar = Progress() if progress else None
     if bar and resume is not None:
         bar.step0 = sim.step
+        bar.logged_frac = sim.step / sim.n_steps
     t_run = time.perf_counter()
     step0 = sim.step
     interrupted = None

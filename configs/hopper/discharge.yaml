@@ -6,7 +6,7 @@
 #   granflow run configs/hopper/discharge.yaml   # every variant starts from the same state
 extends: _base.yaml
 title: "hopper: discharge (thesis 2empty.DAT)"
-start_from: {checkpoint: runs/hopper/fill.checkpoint.h5}
+start_from: {checkpoint: ../../runs/hopper/fill.checkpoint.h5}
 # particles 0.1 m below the outlet leave the simulation (2empty.DAT's remove_balls); they were
 # counted by the flow diagnostic when they crossed y = 0
 domain: {sink_y: -0.1}
@@ -18,4 +18,4 @@ diagnostics:
   - {kind: wall_forces, walls: [vessel, insert], every: 1.0e-3}
   - {kind: pictures, every: 0.02, colour_by: layer, layers: 10, animation: gif}
   - {kind: snapshots, every: 0.1}
-output: {path: runs/hopper/discharge.h5}
+output: {path: ../../runs/hopper/discharge.h5}

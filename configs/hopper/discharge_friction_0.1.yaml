@@ -5,4 +5,4 @@ extends: discharge.yaml
 title: "hopper: discharge, particle friction 0.1"
 materials:
   powder: {friction: 0.1}
-output: {path: runs/hopper/discharge_friction_0.1.h5}
+output: {path: ../../runs/hopper/discharge_friction_0.1.h5}

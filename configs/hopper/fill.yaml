@@ -22,4 +22,4 @@ diagnostics:
   - {kind: porosity, region: vessel, exclude: [insert], every: 5.0e-3}
   - {kind: wall_forces, walls: [vessel, insert, lid, bottom], every: 1.0e-3}
   - {kind: pictures, every: 0.05, colour_by: layer, layers: 10}
-output: {path: runs/hopper/fill.h5}
+output: {path: ../../runs/hopper/fill.h5}

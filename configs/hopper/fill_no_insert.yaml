@@ -8,4 +8,4 @@ diagnostics:
   - {kind: porosity, region: vessel, every: 5.0e-3}
   - {kind: wall_forces, walls: [vessel, lid, bottom], every: 1.0e-3}
   - {kind: pictures, every: 0.05, colour_by: layer, layers: 10}
-output: {path: runs/hopper/fill_no_insert.h5}
+output: {path: ../../runs/hopper/fill_no_insert.h5}

@@ -12,10 +12,17 @@ SUBCOMMANDS = ("run", "validate", "schema", "plugins", "shear", "portrait", "ver
 
 
 def build_parser() -> argparse.ArgumentParser:
+    import granflow
+    from granflow.cli import verbosity
+
     parser = argparse.ArgumentParser(
         prog="granflow", description="granflow: plugin-driven DEM simulation of granular materials"
     )
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    parser.add_argument("--version", action="version", version=f"granflow {granflow.__version__}",
+                        help="print the version and exit")
+    verbosity.add_arguments(parser, top=True)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND",
+                                help="the sub-command (granflow COMMAND -h for its options)")
     for name in SUBCOMMANDS:
         try:
             module = importlib.import_module(f"granflow.cli.{name}")
@@ -24,6 +31,8 @@ def build_parser() -> argparse.ArgumentParser:
                 continue
             raise
         module.add_parser(sub)
+    for sub_parser in sub.choices.values():
+        verbosity.add_arguments(sub_parser, top=False)
     return parser
 
 

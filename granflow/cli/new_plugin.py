@@ -392,12 +392,39 @@ def _files(slot: str | None) -> dict[str, str]:
     return SLOT_FILES[slot]
 
 
+def installed_clash(name: str, slot: str | None = None) -> str | None:
+    """Why ``name`` would clash with what is installed, or None: a contact model (or, with
+    ``slot``, a sub-model of that slot) of that name, or a package ``granflow-<name>`` or an
+    entry point ``<name>`` in the ``granflow`` group (the new package's own names)."""
+    import importlib.metadata
+
+    from granflow.plugin_api.registry import ENTRY_POINT_GROUP, get_registry
+
+    reg = get_registry()
+    kind, key = ("submodel", f"{slot}.{name}") if slot else ("contact_model", name)
+    if key in reg.plugins[kind]:
+        what = f"{slot} sub-model" if slot else "contact model"
+        return f"an installed {what} has this name ({reg.origin.get(reg.plugins[kind][key], '?')})"
+    dist = f"granflow-{name.replace('_', '-')}"
+    try:
+        importlib.metadata.distribution(dist)
+        return f"a package '{dist}' is installed"
+    except importlib.metadata.PackageNotFoundError:
+        pass
+    if any(ep.name == name for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP)):
+        return f"an installed package has the entry point '{name}' in the granflow group"
+    return None
+
+
 def scaffold(name: str, where: str | Path = ".", force: bool = False,
              slot: str | None = None) -> Path:
     if not re.fullmatch(r"[a-z][a-z0-9_]*", name):
         raise ValueError(f"'{name}': use lower-case letters, digits and '_', starting with a "
                          "letter")
     files = _files(slot)
+    clash = installed_clash(name, slot)
+    if clash:
+        raise ValueError(f"'{name}': {clash}; choose another name")
     dist = f"granflow-{name.replace('_', '-')}"
     pkg = f"granflow_{name}"
     cls = "".join(part.title() for part in name.split("_"))

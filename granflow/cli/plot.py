@@ -18,7 +18,7 @@ import sys
 
 def add_parser(sub) -> None:
     p = sub.add_parser("plot", help="figures from run outputs (discharge curves, snapshots)")
-    what = p.add_subparsers(dest="plot", metavar="WHAT")
+    what = p.add_subparsers(dest="plot", metavar="WHAT", help="the figure: flow or frame")
     f = what.add_parser("flow", help="overlay discharge curves of runs (from the flow diagnostic)")
     f.add_argument("runs", nargs="+", metavar="RUN.h5", help="HDF5 outputs with /timeseries/flow")
     f.add_argument("--labels", help="comma-separated legend labels, one per file "

@@ -10,7 +10,8 @@ from granflow.plugin_api.registry import get_registry
 def add_parser(sub) -> None:
     p = sub.add_parser("plugins", help="list installed plugins and their parameters")
     p.add_argument("--kind", choices=["contact_model", "damping", "wall_driver", "diagnostic",
-                                      "submodel"])
+                                      "submodel"],
+                   help="list only the plugins of this kind")
     p.set_defaults(func=main)
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import sys
 
+from granflow.cli import verbosity
 from granflow.cli.errors import (
     EXIT_BAD_INPUT,
     EXIT_CHECKS_FAILED,
@@ -35,7 +36,8 @@ def add_parser(sub) -> None:
     p.add_argument("--overwrite", action="store_true",
                    help="replace an existing output file and its checkpoint (never a file "
                    "that is not a granflow output)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-progress", action="store_true", help="no progress line (off a terminal: "
+                   "one every minute or 10 %% of the run)")
     p.add_argument("--threads", type=int, help="kernel threads (default: config, else all cores)")
     p.set_defaults(func=main)
 
@@ -59,10 +61,11 @@ def main(args) -> int:
                       "config instead)", EXIT_BAD_INPUT)
     if args.threads is not None and args.threads < 1:
         return _error(f"--threads {args.threads}: give a count >= 1", EXIT_BAD_INPUT)
+    echo, progress = verbosity.echo_for(args), not args.no_progress and not args.quiet
     try:
         if args.resume:
-            result = resume_experiment(args.resume, progress=not args.no_progress,
-                                       threads=args.threads)
+            result = resume_experiment(args.resume, progress=progress, threads=args.threads,
+                                       echo=echo)
         else:
             check_config_file(args.config)
             check_overrides(args.overrides)
@@ -70,14 +73,16 @@ def main(args) -> int:
             if args.threads is not None:
                 overrides.append(f"threads={args.threads}")
             cfg = load_config(args.config, overrides)
-            result = run_experiment(cfg, args.output or cfg.output.path,
-                                    progress=not args.no_progress, overwrite=args.overwrite)
+            verbosity.describe_run(args, cfg)
+            result = run_experiment(cfg, args.output or cfg.output.path, echo=echo,
+                                    progress=progress, overwrite=args.overwrite)
     except RunInterrupted as exc:
         return EXIT_SIGNAL_BASE + exc.signum
     except KeyboardInterrupt:
         print("\ninterrupted: the output written so far is kept", file=sys.stderr)
         return EXIT_SIGNAL_BASE + 2
     except Exception as exc:
+        verbosity.traceback_if_verbose(args)
         during = getattr(exc, "granflow_run_step", None)
         if during is not None:
             if not isinstance(exc, DiagnosticError | OSError | ValueError | TypeError):

@@ -10,8 +10,9 @@ from granflow.config.loader import ConfigError, load_config
 
 def add_parser(sub) -> None:
     p = sub.add_parser("validate", help="validate a config (nothing is run)")
-    p.add_argument("config")
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("config", help="YAML config file")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a config value before validating, as for run (repeatable)")
     p.set_defaults(func=main)
 
 
@@ -34,7 +35,8 @@ def main(args) -> int:
         src = f"particles packed in a {cfg.pack.region.kind}"
     else:
         src = f"{len(cfg.particles)} particles"
-    print(f"{args.config}: valid ({src}, {len(cfg.all_walls())} walls, {_contact(cfg)})")
+    if not getattr(args, "quiet", False):
+        print(f"{args.config}: valid ({src}, {len(cfg.all_walls())} walls, {_contact(cfg)})")
     return 0
 
 

@@ -6,6 +6,7 @@ allowed. ``load_config`` is the one entry point used by the CLI and by tests.
 from __future__ import annotations
 
 import copy
+import os
 import re
 import typing
 from pathlib import Path
@@ -95,7 +96,8 @@ def parse_yaml(text: str):
 def read_yaml(path: str | Path, _seen: tuple[Path, ...] = ()) -> dict:
     """A config file as a mapping; ``extends: other.yaml`` (relative to this file) first reads
     that file and merges this one over it (mappings key by key, everything else replaced), so
-    a variant lists only what it changes."""
+    a variant lists only what it changes. The file paths it gives (``FILE_KEYS``) are taken
+    from its own folder (``paths_from``)."""
     path = Path(path)
     if not path.exists():
         raise ConfigError([f"no such config file: {path}"], str(path))
@@ -113,12 +115,15 @@ def read_yaml(path: str | Path, _seen: tuple[Path, ...] = ()) -> dict:
         raise ConfigError([f"the top level must be a mapping of keys, got {type(data).__name__}"],
                           str(path))
     base = data.pop("extends", None)
+    paths_from(path.parent, data)
     if base is None:
         return data
     if not isinstance(base, str):
         raise ConfigError([f"extends: expected a file name, got {base!r}"], str(path))
-    base_path = (path.parent / base).resolve()
-    if base_path in _seen or base_path == path.resolve():
+    # read through the relative path (so that the paths it gives stay relative), compared
+    # resolved (a cycle may go through other spellings of a file)
+    base_path = Path(os.path.normpath(path.parent / base))
+    if base_path.resolve() in _seen or base_path.resolve() == path.resolve():
         raise ConfigError([f"extends: '{base}' extends itself (through "
                            f"{' -> '.join(p.name for p in _seen)})"], str(path))
     return merge(read_yaml(base_path, (*_seen, path.resolve())), data)
@@ -403,18 +408,36 @@ def load_config(path: str | Path, overrides: list[str] | None = None):
         raw = apply_overrides(read_yaml(path), overrides or [])
     except ConfigError as exc:
         raise ConfigError(exc.problems, str(path)) from None
-    _mesh_files_from(Path(path).parent, raw)
     return validate(raw, str(path))
 
 
-def _mesh_files_from(folder: Path, raw) -> None:
-    """Relative ``walls.*.mesh.file`` paths are taken from the config file's folder."""
-    walls = raw.get("walls") if isinstance(raw, dict) else None
+# The keys of a config that name files. The one rule (docs/getting-started.md#paths-in-a-config):
+# a relative path written in a config file is taken from the folder of that file (as
+# ``extends:`` is), whichever file extends it and wherever granflow is run from; a path given
+# on the command line (-o, --set) or in a mapping passed from Python is taken from the current
+# folder, as any command-line path.
+FILE_KEYS = ("output.path", "start_from.checkpoint", "walls.*.mesh.file")
+
+
+def paths_from(folder: Path, raw) -> None:
+    """Make the relative paths at ``FILE_KEYS`` in one file's mapping relative to ``folder``
+    (the file's folder; the result stays relative when the folder is)."""
+    if not isinstance(raw, dict):
+        return
+
+    def fix(node: dict, key: str) -> None:
+        value = node.get(key)
+        if isinstance(value, str) and value and not Path(value).is_absolute():
+            node[key] = os.path.normpath(os.path.join(folder, value))
+
+    for section, key in (("output", "path"), ("start_from", "checkpoint")):
+        if isinstance(raw.get(section), dict):
+            fix(raw[section], key)
+    walls = raw.get("walls")
     for w in walls if isinstance(walls, list) else ():
         mesh = w.get("mesh") if isinstance(w, dict) else None
-        if isinstance(mesh, dict) and isinstance(mesh.get("file"), str):
-            if not Path(mesh["file"]).is_absolute():
-                mesh["file"] = str(folder / mesh["file"])
+        if isinstance(mesh, dict):
+            fix(mesh, "file")
 
 
 def check_initial_overlaps(cfg) -> list[str]:

@@ -226,7 +226,8 @@ class Integration(Strict):
 
 
 class Output(Strict):
-    path: str | None = Field(None, description="HDF5 output file (the CLI's -o overrides it)")
+    path: str | None = Field(None, description="HDF5 output file, relative to this config "
+                             "file's folder (the CLI's -o overrides it)")
     progress_every: FiniteFloat = Field(1.0, gt=0, description="progress report interval (s of wall time)")
     checkpoint_every: FiniteFloat | None = Field(
         300.0, gt=0, description="wall-clock seconds between checkpoints (written beside the "
@@ -239,7 +240,8 @@ class StartFrom(Strict):
     with their contacts and contact history, and the walls' positions. Everything else comes
     from this config; particles' materials are matched by name."""
 
-    checkpoint: str = Field(description="checkpoint file (<output stem>.checkpoint.h5 of a run)")
+    checkpoint: str = Field(description="checkpoint file (<output stem>.checkpoint.h5 of a "
+                            "run), relative to this config file's folder")
     time: Literal["reset", "continue"] = Field(
         "reset", description="reset: this run starts at t = 0 (events and drivers count from "
         "there); continue: the saved time carries on")

@@ -2,8 +2,9 @@
 
 ``mesh_triangles(spec)`` returns the triangles of a config's ``mesh`` wall as an (n, 3, 3)
 array in metres (the file's coordinates times ``scale`` plus ``offset``). A relative file is
-taken from the current folder; ``granflow.config.load_config`` makes it relative to the config
-file first. Degenerate (zero-area) triangles are dropped: they have no normal.
+taken from the current folder; reading a config file makes it relative to that file's folder
+first (``granflow.config.loader.FILE_KEYS``). Degenerate (zero-area) triangles are dropped:
+they have no normal.
 """
 from __future__ import annotations
 

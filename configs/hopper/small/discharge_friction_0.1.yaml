@@ -3,4 +3,4 @@ extends: discharge.yaml
 title: "small hopper: discharge, particle friction 0.1"
 materials:
   powder: {friction: 0.1}
-output: {path: runs/hopper/small/discharge_friction_0.1.h5}
+output: {path: ../../../runs/hopper/small/discharge_friction_0.1.h5}

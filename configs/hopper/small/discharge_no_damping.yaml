@@ -3,4 +3,4 @@ extends: discharge.yaml
 title: "small hopper: discharge, beta_n = 0"
 damping:
   - {kind: local, alpha: 0.2}
-output: {path: runs/hopper/small/discharge_no_damping.h5}
+output: {path: ../../../runs/hopper/small/discharge_no_damping.h5}

@@ -12,4 +12,4 @@ materials:
   wall: {kn: 1.0e7, ks: 1.0e7}
 generate: {radius: {kind: uniform, lo: 0.012, hi: 0.018}, porosity: 0.22}
 integration: {dt: 3.0e-6, duration: 0.5}
-output: {path: runs/hopper/small/fill.h5}
+output: {path: ../../../runs/hopper/small/fill.h5}
