@@ -90,10 +90,15 @@ def regenerate(text: str) -> str:
 
 
 def masked(text: str) -> list[str]:
-    out = []
+    """The page's lines with what changes from run to run masked; a run of progress lines
+    (with the ``...`` of a kept excerpt) counts as one, since how many a run prints depends on
+    the machine's speed."""
+    out: list[str] = []
     for line in text.splitlines():
         for pattern, repl in VOLATILE:
             line = pattern.sub(repl, line)
+        if line in ("[progress]", "...") and out and out[-1] == "[progress]":
+            continue
         out.append(line)
     return out
 
