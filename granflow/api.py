@@ -136,8 +136,9 @@ class Simulation:
     def run(self, until: float | None = None, *, steps: int | None = None,
             callback: Callable[[Simulation], bool | None] | None = None,
             every: float | None = None, progress: bool = False) -> Simulation:
-        """Run to the simulated time ``until`` (s; default the config's end), or ``steps``
-        more steps; a later call continues from there, exactly as one long run would.
+        """Run to the simulated time ``until`` (s; default the config's end, which ``until``
+        may pass), or ``steps`` more steps; a later call continues from there, exactly as one
+        long run would.
 
         ``callback(sim)`` is called between kernel chunks: every ``every`` s of simulated
         time when given (at whole steps), else after each chunk (a few per wall-clock

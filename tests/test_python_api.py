@@ -163,3 +163,19 @@ def test_a_whole_law_config_runs_and_says_what_needs_the_slot_engine():
     assert sim.results().tables["collisions"]["e_n"].shape == (1,)
     with pytest.raises(NotImplementedError, match="slot engine"):
         sim.contacts()
+
+
+@pytest.mark.slow
+def test_contact_forces_where_the_parallel_cycle_keeps_them(page):
+    """threads > 1: the parallel cycle keeps each pair's force, and contacts() gives it: the
+    upper disk of the settled stack pushes the lower one down with its weight."""
+    import numba
+
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("needs NUMBA_NUM_THREADS >= 2 (the parallel cycle)")
+    raw = page[0]["cfg2"].model_dump(mode="json")
+    stack = granflow.Simulation(granflow.load_config(raw, set=["threads=2"])).run()
+    pairs = stack.contacts()
+    assert pairs["force"].shape == (1, 2)
+    assert pairs["force"][0] == pytest.approx([0.0, -stack.masses[1] * 9.81], rel=1e-6, abs=1e-12)
+    assert "force" not in page[0]["stack"].contacts()  # one thread: none kept
