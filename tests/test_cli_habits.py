@@ -34,9 +34,12 @@ def _parsers(parser, path=("granflow",)):
 
 
 def test_every_argument_has_help_text():
-    missing = [f"{' '.join(path)}: {a.dest}" for path, p in _parsers(build_parser())
+    parsers = list(_parsers(build_parser()))
+    missing = [f"{' '.join(path)}: {a.dest}" for path, p in parsers
                for a in p._actions if not (a.help or "").strip()]
     assert not missing, missing
+    for _, p in parsers:
+        assert p.format_help()  # every help text formats (a stray '%' would raise here)
 
 
 @pytest.mark.parametrize("argv", [["-q", "validate", str(CASE2)], ["validate", "-q", str(CASE2)],
