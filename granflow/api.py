@@ -329,8 +329,9 @@ class Simulation:
         (K, D) m, the periodic image offset of j (j's centre seen from i is
         ``positions[j] + shift``); ``normal`` (K, 3), unit, from j to i (docs/physics.md), when the run keeps
         it (energy bookkeeping or contact events on); ``force`` (K, D) N, the force on i
-        from j, when the engine keeps per-pair forces (the parallel cycle, threads > 1; the
-        one-thread cycle adds them directly and keeps none)."""
+        from j, when the engine keeps per-pair forces (the parallel cycle, threads > 1, or a
+        diagnostic that needs them, e.g. ``unbalanced``; the one-thread cycle otherwise adds
+        them directly and keeps none)."""
         st = self._slot_state("contacts")
         p = st.pairs
         n = int(st.S.i[K.I_NPAIRS])
@@ -341,6 +342,8 @@ class Simulation:
             out["normal"] = p.cf[on, K.CF_N:K.CF_N + 3]
         if p.pf.shape[1] >= self.dimension:
             out["force"] = p.pf[on, :self.dimension]
+        elif self.engine.selection.forces:
+            out["force"] = p.cf[on, K.CF_F:K.CF_F + self.dimension]
         return {k: _read_only(np.array(v)) for k, v in out.items()}
 
     def wall_contacts(self) -> dict[str, np.ndarray]:
