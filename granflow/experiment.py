@@ -19,6 +19,7 @@ from granflow.config.loader import dump_yaml
 from granflow.engine.layout import FIX_REMOVED
 from granflow.engine.simulation import STOP_SIGNALS, RunInterrupted, Simulation
 from granflow.engine.slot_simulation import SlotSimulation
+from granflow.engine.threads import report_line
 from granflow.io import checkpoint, output_guard, plain
 from granflow.io.hdf5 import RunWriter
 
@@ -199,6 +200,13 @@ def _hms(seconds: float) -> str:
     return f"{s // 3600:d}:{s % 3600 // 60:02d}:{s % 60:02d}"
 
 
+def threads_line(sim) -> str:
+    """Which threading layer ran the cycle, on how many threads (engine/threads.py)."""
+    sel = sim.selection
+    parallel = getattr(sel, "parallel", not getattr(sel, "events", False))
+    return report_line(sim.threads, parallel, getattr(sim, "thread_choice", None))
+
+
 def build_simulation(cfg, registry=None, restore=None) -> Simulation:
     """``Simulation(cfg)`` with the checkpoint named by the config's ``start_from`` loaded and
     passed in (the engine reads no files); ``restore``, a loaded checkpoint of this config,
@@ -304,6 +312,9 @@ def _run(cfg, out_path, echo, progress, resume) -> RunResult:
                 plain.encode(d.save_state())
             except TypeError as exc:
                 raise ValueError(f"diagnostic '{d.name}': {exc}") from None
+    choice = getattr(sim, "thread_choice", None)
+    if choice is not None and choice.note:
+        echo(f"  threads: {choice.note}")
     t0 = time.perf_counter()
     sim.compile()
     echo(f"  kernel {'loaded from cache' if sim.compile_cached else 'compiled'} in "
@@ -387,6 +398,7 @@ def _run(cfg, out_path, echo, progress, resume) -> RunResult:
     echo(f"  done: {steps} steps in {total:.2f} s wall time ({steps / total:.3g} "
          f"steps/s overall); kernel {sim.wall_seconds:.2f} s ({rate:.3g} steps/s, "
          f"{rate * len(st.pos):.3g} particle-steps/s on {sim.threads} thread(s))")
+    echo("  " + threads_line(sim))
     if measured["run.removed"]:
         key = "sink_z" if cfg.domain.sink_z is not None else "sink_y"
         echo(f"  {measured['run.removed']:.0f} particles fell below domain.{key} = "

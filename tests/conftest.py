@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import copy
+import os
 from pathlib import Path
 
 import pytest
@@ -20,6 +21,10 @@ def _first_numba_compilation():
 
 
 _first_numba_compilation()
+
+# the tests ask for exact thread counts (e.g. 1 and 2 threads give bit-identical runs): no
+# reduction for other busy processes (engine/threads.py); tests/test_threads.py turns it on
+os.environ.setdefault("GRANFLOW_ADAPT_THREADS", "0")
 
 ROOT = Path(__file__).resolve().parent.parent
 CONFIGS = ROOT / "configs"

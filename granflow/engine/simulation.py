@@ -15,7 +15,7 @@ from collections.abc import Callable
 import numba
 import numpy as np
 
-from granflow.engine import codegen
+from granflow.engine import codegen, threads
 from granflow.engine.layout import (
     E_CONSTRAINT,
     E_DASHPOT,
@@ -417,15 +417,13 @@ class Simulation:
 
 
     def _thread_count(self, wanted: int | None) -> int:
-        """Threads for the kernel: the config's, else all cores; one for small systems. The
-        results do not depend on it (fixed work chunks, fixed summation order)."""
-        available = numba.config.NUMBA_NUM_THREADS
-        if wanted is not None and wanted > available:
-            raise ValueError(f"threads: {wanted} requested, but numba has {available} "
-                             "(set NUMBA_NUM_THREADS to allow more)")
-        if wanted is None:
-            wanted = available if len(self.state.pos) >= self.SERIAL_BELOW else 1
-        return wanted
+        """Threads for the kernel: the config's, else all cores; one for small systems; fewer
+        where other processes keep cores busy (engine/threads.py, kept in ``thread_choice``
+        for the report). The results do not depend on it (fixed work chunks, fixed summation
+        order)."""
+        self.thread_choice = threads.choose_threads(wanted, len(self.state.pos),
+                                                    self.SERIAL_BELOW)
+        return self.thread_choice.count
 
     # -- running ------------------------------------------------------------------------------
     @property
