@@ -22,6 +22,7 @@ from granflow.engine.slot_simulation import SlotSimulation
 from granflow.engine.threads import report_line
 from granflow.io import checkpoint, output_guard, plain
 from granflow.io.hdf5 import RunWriter
+from granflow.run_timing import RunTiming
 
 MIN_STEPS_PER_CONTACT = 20
 
@@ -334,12 +335,15 @@ def _run(cfg, out_path, echo, progress, resume) -> RunResult:
         ckpt_path = checkpoint.path_for(out_path)
     sim.out = writer
 
+    timing = RunTiming()
+
     def save_checkpoint(s: Simulation, finished: bool = False) -> None:
         if ckpt_path is None:
             return
-        if not finished:
-            _flush_partial(writer, s)
-        checkpoint.save(s, ckpt_path, finished=finished, output=out_path, run_id=run_id)
+        with timing.output_time():
+            if not finished:
+                _flush_partial(writer, s)
+            checkpoint.save(s, ckpt_path, finished=finished, output=out_path, run_id=run_id)
 
     bar = Progress() if progress else None
     if bar and resume is not None:
@@ -370,14 +374,18 @@ def _run(cfg, out_path, echo, progress, resume) -> RunResult:
             if writer is not None:
                 _clear_partial(writer)
             for d in sim.diagnostics:  # also without an output file (e.g. pictures' animation)
-                d.finish(sim, writer)
+                with timing.diagnostic_time(d.name):
+                    d.finish(sim, writer)
             if writer is not None:
-                _write_walls(writer, sim)
-                writer.summary(measured, wall_seconds=sim.wall_seconds,
-                               stop_reason=sim.stop_reason or "",
-                               interrupted=interrupted is not None,
-                               partial=interrupted is not None, step=sim.step)
-                writer.close()
+                with timing.output_time():
+                    _write_walls(writer, sim)
+                    writer.summary(measured, wall_seconds=sim.wall_seconds,
+                                   stop_reason=sim.stop_reason or "",
+                                   interrupted=interrupted is not None,
+                                   partial=interrupted is not None, step=sim.step,
+                                   threads=sim.threads, threads_report=threads_line(sim),
+                                   **timing.split(sim))
+                    writer.close()
             if interrupted is None:
                 save_checkpoint(sim, finished=True)
     except Exception as exc:  # e.g. a user's on_finish raised, or the disk filled up
@@ -399,6 +407,7 @@ def _run(cfg, out_path, echo, progress, resume) -> RunResult:
          f"steps/s overall); kernel {sim.wall_seconds:.2f} s ({rate:.3g} steps/s, "
          f"{rate * len(st.pos):.3g} particle-steps/s on {sim.threads} thread(s))")
     echo("  " + threads_line(sim))
+    echo("  " + RunTiming.report_line(timing.split(sim)))
     if measured["run.removed"]:
         key = "sink_z" if cfg.domain.sink_z is not None else "sink_y"
         echo(f"  {measured['run.removed']:.0f} particles fell below domain.{key} = "

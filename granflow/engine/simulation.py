@@ -502,8 +502,11 @@ class Simulation:
         re-sort (once per run; a run restored from a checkpoint arrives started)."""
         if self.started:
             return
+        spent = self.__dict__.setdefault("diagnostic_seconds", {})  # wall time per diagnostic
         for d in self.diagnostics:
+            t0 = time.perf_counter()
             d.start(self)
+            spent[d.name] = spent.get(d.name, 0.0) + time.perf_counter() - t0
         self.next_sample = [self.step + d.interval_steps if d.interval_steps else None
                             for d in self.diagnostics]
         self.started = True
@@ -531,6 +534,7 @@ class Simulation:
         main = threading.current_thread() is threading.main_thread()
         previous = {s: signal.signal(s, on_signal) for s in STOP_SIGNALS} if main else {}
         chunk = 64
+        spent = self.__dict__.setdefault("diagnostic_seconds", {})
         last_report = time.perf_counter()
         next_checkpoint = (last_report + min(checkpoint_every, FIRST_CHECKPOINT_AFTER)
                            if checkpoint_every else math.inf)
@@ -550,7 +554,9 @@ class Simulation:
                 self.drain_events()
                 for k, d in enumerate(self.diagnostics):
                     if self.next_sample[k] == self.step:
+                        t_d = time.perf_counter()
                         d.sample(self)
+                        spent[d.name] = spent.get(d.name, 0.0) + time.perf_counter() - t_d
                         self.next_sample[k] = self.step + d.interval_steps
                 now = time.perf_counter()
                 if progress and now - last_report >= progress_every:

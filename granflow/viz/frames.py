@@ -40,10 +40,32 @@ def layer_index(y: np.ndarray, layers: int, y_range: tuple[float, float] | None 
     return np.clip(np.floor((y - lo) / span * layers).astype(np.int64), 0, layers - 1)
 
 
-def colours_by_layer(index: np.ndarray) -> np.ndarray:
-    """RGBA (N, 4) for layer indices, cycling through ``LAYER_COLOURS``."""
-    table = np.array([_rgba(c) for c in LAYER_COLOURS])
-    return table[np.asarray(index, np.int64) % len(table)]
+def layer_palette(layers: int) -> np.ndarray:
+    """RGBA (L, 4) of ``layers`` layers, neighbours always contrasting: ``LAYER_COLOURS`` up to
+    8 layers; up to 20, ten hues of matplotlib's tab20 alternating dark and light (layer m: hue
+    m mod 10, dark for even m below 10 and odd m from 10 on), all distinct; beyond 20 that
+    palette repeats (every 20th layer shares a colour)."""
+    if layers <= len(LAYER_COLOURS):
+        return np.array([_rgba(c) for c in LAYER_COLOURS[:max(layers, 1)]])
+    import matplotlib
+
+    tab20 = matplotlib.colormaps["tab20"].colors
+    m = np.arange(min(layers, 20))
+    light = np.where(m < 10, m % 2, (m + 1) % 2)
+    table = np.array([(*tab20[2 * (k % 10) + li], 1.0) for k, li in zip(m, light, strict=True)])
+    return table[np.arange(layers) % len(table)]
+
+
+def colours_by_layer(index: np.ndarray, layers: int | None = None) -> np.ndarray:
+    """RGBA (N, 4) for layer indices of ``layers`` layers (default: the largest index + 1),
+    from ``layer_palette``: up to 20 layers each has its own colour."""
+    index = np.asarray(index, np.int64)
+    if layers is None:
+        layers = int(index.max()) + 1 if len(index) else 1
+    if layers <= len(LAYER_COLOURS):  # the classic 8-colour cycle (as before)
+        layers = len(LAYER_COLOURS)
+    table = layer_palette(layers)
+    return table[index % len(table)]
 
 
 def colours_by_material(material: np.ndarray) -> np.ndarray:
@@ -52,13 +74,25 @@ def colours_by_material(material: np.ndarray) -> np.ndarray:
     return table[np.asarray(material, np.int64) % len(table)]
 
 
+SPEED_CMAP = "viridis"
+
+
+def free_fall_speed(limits: tuple[float, float, float, float], gravity) -> float | None:
+    """sqrt(2 |g| H) (m/s): the speed of a fall from rest over the frame's height H (m), the
+    fixed top of the speed colour scale when none is given (None without gravity)."""
+    g = float(np.linalg.norm(np.asarray(gravity, float)))
+    h = float(limits[3] - limits[2])
+    return float(np.sqrt(2.0 * g * h)) if g > 0 and h > 0 else None
+
+
 def colours_by_speed(velocity: np.ndarray, vmax: float | None = None,
-                     cmap: str = "viridis") -> tuple[np.ndarray, float]:
-    """RGBA (N, 4) by speed |v| (m/s) on ``cmap`` from 0 to ``vmax`` (default: the largest
-    speed); returns the colours and the vmax used."""
+                     cmap: str = SPEED_CMAP) -> tuple[np.ndarray, float]:
+    """RGBA (N, 4) by speed |v| (m/s, all components) on ``cmap`` from 0 to ``vmax`` (default:
+    the largest speed); returns the colours and the vmax used."""
     import matplotlib
 
-    speed = np.hypot(velocity[:, 0], velocity[:, 1]) if len(velocity) else np.zeros(0)
+    velocity = np.asarray(velocity, float)
+    speed = np.linalg.norm(velocity, axis=1) if len(velocity) else np.zeros(0)
     top = float(vmax) if vmax else (float(speed.max()) if len(speed) else 0.0)
     scale = top if top > 0 else 1.0
     return matplotlib.colormaps[cmap](np.clip(speed / scale, 0.0, 1.0)), top
@@ -98,19 +132,104 @@ def wall_segments(a: np.ndarray, b: np.ndarray, active: np.ndarray | None = None
     return segs
 
 
+def scale_length(width_m: float) -> float:
+    """A round length (1, 2 or 5 x 10^k m) of at most a fifth of ``width_m``, for a scale bar."""
+    target = 0.2 * width_m
+    k = np.floor(np.log10(target))
+    for m in (5.0, 2.0, 1.0):
+        if m * 10.0**k <= target:
+            return float(m * 10.0**k)
+    return float(10.0**k)
+
+
+def _scale_bar(ax, limits) -> None:
+    """A black bar of ``scale_length`` metres in the lower left corner, labelled in m."""
+    from matplotlib.offsetbox import AnchoredOffsetbox, AuxTransformBox, HPacker, TextArea
+    from matplotlib.patches import Rectangle
+
+    length = scale_length(limits[1] - limits[0])
+    bar = AuxTransformBox(ax.transData)
+    bar.add_artist(Rectangle((0, 0), length, 0.012 * (limits[1] - limits[0]), fc="black",
+                             ec="none"))
+    box = HPacker(children=[bar, TextArea(f"{length:g} m", textprops={"fontsize": 8})],
+                  align="center", pad=0, sep=4)
+    ax.add_artist(AnchoredOffsetbox("lower left", child=box, pad=0.3, borderpad=0.4,
+                                    frameon=True, prop={"size": 8}))
+
+
+def _colour_bar(fig, rect, spec) -> None:
+    """A horizontal colour bar in ``rect`` (figure fraction): spec = (cmap, vmin, vmax, label)."""
+    import matplotlib
+    from matplotlib.colorbar import Colorbar
+    from matplotlib.colors import Normalize
+
+    cmap, vmin, vmax, label = spec
+    cax = fig.add_axes(rect)
+    bar = Colorbar(cax, cmap=matplotlib.colormaps[cmap], norm=Normalize(vmin, vmax),
+                   orientation="horizontal")
+    bar.set_label(label, fontsize=8)
+    cax.tick_params(labelsize=7)
+
+
+def frame_palette(colours, shades: int = 3, greys: int = 32) -> np.ndarray:
+    """RGB (<= 256, 3) uint8: a fixed palette for frames drawn in ``colours`` (RGB(A) rows, 0..1):
+    each colour, its blends with white and with the disk outline at ``shades`` steps (the
+    antialiased edges), and ``greys`` grey levels (walls, text, background). Every frame of a
+    run quantized to the same palette shows the same colour for the same value."""
+    c = np.asarray(colours, float).reshape(-1, np.shape(colours)[-1])[:, :3]
+    outline = _rgba("#303030")[:3]
+    rows = [c]
+    for k in range(1, shades + 1):
+        w = k / (shades + 1)
+        rows += [c * (1 - w) + w, c * (1 - w) + w * outline]
+    rows.append(np.repeat(np.linspace(0.0, 1.0, greys)[:, None], 3, axis=1))
+    table = np.unique(np.round(np.concatenate(rows) * 255).astype(np.uint8), axis=0)
+    if len(table) > 256:
+        raise ValueError(f"frame_palette: {len(table)} colours, a PNG palette holds 256 "
+                         "(give fewer colours or shades)")
+    return table
+
+
+def save_png(fig, path: Path, dpi: int, palette=True) -> None:
+    """Write the figure. A ``.png`` with ``palette`` is an 8-bit indexed PNG (about a quarter
+    of the RGBA file): ``palette`` True chooses 256 colours per frame (median cut), an RGB
+    table (``frame_palette``) maps every pixel to its nearest entry, the same in every frame;
+    no dithering. ``palette`` False (or another format): the figure as matplotlib writes it."""
+    if palette is False or palette is None or path.suffix.lower() != ".png":
+        fig.savefig(path, dpi=dpi, facecolor=fig.get_facecolor())
+        return
+    from PIL import Image
+
+    fig.canvas.draw()
+    rgb = Image.fromarray(np.ascontiguousarray(np.asarray(fig.canvas.buffer_rgba())[..., :3]))
+    if palette is True:
+        img = rgb.quantize(256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    else:
+        table = np.asarray(palette, np.uint8).reshape(-1, 3)
+        pal = Image.new("P", (1, 1))
+        pal.putpalette(np.concatenate([table, np.repeat(table[-1:], 256 - len(table), 0)])
+                       .ravel().tolist())
+        img = rgb.quantize(palette=pal, dither=Image.Dither.NONE)
+    img.save(path, optimize=False)
+
+
 def render_frame(target, positions: np.ndarray, radii: np.ndarray, colours=None,
                  walls: np.ndarray | None = None, forces=None, title: str | None = None,
                  limits: tuple[float, float, float, float] | None = None, size_px: int = 800,
                  dpi: int = 100, force_width: float = 3.0, wall_width: float = 1.5,
-                 background: str = "white"):
+                 background: str = "white", scale_bar: bool = True,
+                 colour_bar: tuple[str, float, float, str] | None = None,
+                 palette=True):
     """Draw disks (centres ``positions`` (N, 2) m, ``radii`` (N,) m, ``colours`` RGBA (N, 4) or
     one colour), wall segments ``walls`` (S, 2, 2) and optional force chains ``forces`` =
     (segments (K, 2, 2) from centre to centre, magnitudes (K,) N; line width
-    ``force_width * |f| / max |f|`` points).
+    ``force_width * |f| / max |f|`` points), with a scale bar in metres (``scale_bar``).
 
     ``target`` is a matplotlib Axes (drawn into, returned) or a file path: then a figure of
-    ``size_px`` pixels wide (height from the aspect of ``limits``) is written at ``dpi`` and the
-    path returned. ``limits`` = (xmin, xmax, ymin, ymax) m, default ``default_limits``.
+    ``size_px`` pixels wide (height from the aspect of ``limits``, plus a band for the title
+    and one for ``colour_bar`` = (cmap, vmin, vmax, label), e.g. the fixed speed scale) is
+    written at ``dpi`` (a ``.png`` as an 8-bit palette PNG unless ``palette`` is False; an RGB
+    table from ``frame_palette`` fixes the palette, see ``save_png``) and the path returned. ``limits`` = (xmin, xmax, ymin, ymax) m, default ``default_limits``.
     """
     from matplotlib.collections import EllipseCollection, LineCollection
 
@@ -128,17 +247,21 @@ def render_frame(target, positions: np.ndarray, radii: np.ndarray, colours=None,
         from matplotlib.figure import Figure
 
         path = Path(target)
-        title_px = 26 if title else 0
+        lines = title.count("\n") + 1 if title else 0
+        title_px = 26 + 15 * (lines - 1) if title else 0
+        bar_px = 56 if colour_bar is not None else 0
         width_px = int(size_px)
         plot_h = max(1, round(width_px * (ymax - ymin) / (xmax - xmin)))
-        height_px = plot_h + title_px
+        height_px = plot_h + title_px + bar_px
         fig = Figure(figsize=(width_px / dpi, height_px / dpi), dpi=dpi, facecolor=background)
         FigureCanvasAgg(fig)
-        ax = fig.add_axes((0.0, 0.0, 1.0, plot_h / height_px))
+        ax = fig.add_axes((0.0, bar_px / height_px, 1.0, plot_h / height_px))
         ax.set_axis_off()
         if title:
             fig.text(0.5, 1.0 - 0.5 * title_px / height_px, title, ha="center", va="center",
-                     fontsize=10)
+                     fontsize=10, linespacing=1.3)
+        if colour_bar is not None:
+            _colour_bar(fig, (0.25, 36 / height_px, 0.5, 12 / height_px), colour_bar)
         px_per_m = width_px / (xmax - xmin)
     else:
         ax = target
@@ -173,8 +296,10 @@ def render_frame(target, positions: np.ndarray, radii: np.ndarray, colours=None,
     if walls is not None and len(walls):
         ax.add_collection(LineCollection(np.asarray(walls, float), linewidths=wall_width,
                                          colors="black", zorder=3))
+    if scale_bar:
+        _scale_bar(ax, (xmin, xmax, ymin, ymax))
     if path is None:
         return ax
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi, facecolor=background)
+    save_png(fig, path, dpi, palette)
     return path

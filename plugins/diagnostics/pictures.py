@@ -1,22 +1,30 @@
-"""PNG pictures of the particles during the run, optionally assembled into an animation.
+"""PNG pictures of the particles during the run (2D), optionally assembled into an animation.
 
 One frame at the start and one every interval (default n_steps / 100), written as
 ``frame_00000.png``, ``frame_00001.png``, ... into ``directory`` (default: next to the output
-file, ``<output stem>_frames``). Colours (``colour_by``):
+file, ``<output stem>_frames``), as 8-bit palette PNGs (``palette``; a quarter of the RGBA
+size). Frames are drawn in a worker process while the run goes on (``background``; see
+granflow/viz/background.py: a renderer that fails never loses the run, its frames are drawn in
+the run's process instead). Each frame has the run's title and the time, a scale bar in metres
+and, coloured by speed, a colour bar. Colours (``colour_by``):
 
-- ``layer``: ``layers`` horizontal bands by each particle's height at the start, in
-  alternating contrasting colours, so a funnel (core) flow shows as bands bent downwards;
-- ``speed``: |v| (m/s) on viridis from 0 to ``speed_max`` (default: each frame's largest);
+- ``layer``: ``layers`` horizontal bands by each particle's height at the start, neighbours in
+  contrasting colours, each band its own colour up to 20 layers, so a funnel (core) flow shows
+  as bands bent downwards;
+- ``speed``: |v| (m/s) on viridis from 0 to ``speed_max``, the same scale in every frame
+  (default: sqrt(2 |g| H), the speed of a fall over the frame's height H; without gravity
+  the largest speed of the first frame in which anything moves);
 - ``material``: one colour per material; ``none``: all grey.
 
-Walls are black lines (removed walls are not drawn); ``contact_forces`` adds the force chains:
-a red line between the centres of every pair of contacting particles (and from a particle's
-centre to its contact point on a wall), of width proportional to |f| / max |f| in the frame.
-The axes ``limits`` ([x_min, x_max, y_min, y_max], m) are fixed for all frames (default: the
-bounding box of the walls and the particles at the start, plus a 5 % margin).
-``animation`` (gif with Pillow; mp4 through matplotlib's ffmpeg writer when ffmpeg is
-installed, else a gif and a note in the report) is assembled at the end of the run as
-``animation.gif`` / ``animation.mp4`` in the frames directory, at ``fps`` frames per second.
+Walls are black lines (removed walls are not drawn); ``contact_forces`` adds the force chains
+(whole-law engine only: the slot engine keeps no per-contact force): a red line between the
+centres of every pair of contacting particles (and from a particle's centre to its contact
+point on a wall), of width proportional to |f| / max |f| in the frame. The axes ``limits``
+([x_min, x_max, y_min, y_max], m) are fixed for all frames (default: the bounding box of the
+walls and the particles at the start, plus a 5 % margin). ``animation`` (gif with Pillow; mp4
+through matplotlib's ffmpeg writer when ffmpeg is installed, else a gif and a note in the
+report) is assembled at the end of the run as ``animation.gif`` / ``animation.mp4`` in the
+frames directory, at ``fps`` frames per second.
 """
 from __future__ import annotations
 
@@ -28,6 +36,7 @@ import numpy as np
 from granflow_plugins.diagnostics._interval import IntervalParams
 from pydantic import Field, field_validator
 
+from granflow.engine.constants import WALL_SEGMENT
 from granflow.engine.layout import I_NPAIRS, I_NWPAIRS
 from granflow.plugin_api import Diagnostic, FiniteFloat, Integer
 
@@ -61,6 +70,11 @@ class PicturesParams(IntervalParams):
             "unit": "-"})
     fps: FiniteFloat = Field(10.0, gt=0, le=240, description="frames per second of the animation",
                        json_schema_extra={"unit": "1/s"})
+    background: bool = Field(True, description="draw the frames in a worker process while the "
+                             "run goes on (false: in the run's process)",
+                             json_schema_extra={"unit": "-"})
+    palette: bool = Field(True, description="write 8-bit palette PNGs (false: RGBA)",
+                          json_schema_extra={"unit": "-"})
 
     @field_validator("limits")
     @classmethod
@@ -79,7 +93,8 @@ class Pictures(Diagnostic):
 
     name = "pictures"
     Params = PicturesParams
-    state_attrs = ("directory", "limits", "layer", "frames", "animation_path", "notes")
+    state_attrs = ("directory", "limits", "layer", "frames", "animation_path", "notes",
+                   "speed_top")
     examples = ({"params": {"every_steps": 500, "directory": _CONFORMANCE_DIR,
                             "size_px": 200}},
                 {"params": {"every_steps": 750, "directory": _CONFORMANCE_DIR, "size_px": 160,
@@ -94,6 +109,9 @@ class Pictures(Diagnostic):
         self.frames: list[str] = []
         self.animation_path: str | None = None
         self.notes: list[str] = []
+        self.speed_top: float | None = params.speed_max
+        self.queue = None  # FrameQueue, made at the first frame (not part of the state)
+        self.table = False  # the fixed PNG palette (RGB rows) or False
 
     def _resolve_directory(self, sim) -> Path:
         if self.params.directory is not None:
@@ -106,9 +124,15 @@ class Pictures(Diagnostic):
         return p.parent / f"{p.stem}_frames"
 
     def start(self, sim):
-        from granflow.viz.frames import default_limits, layer_index, wall_segments
+        from granflow.viz.frames import default_limits, free_fall_speed, layer_index
 
         st = sim.state
+        if st.pos.shape[1] != 2:
+            raise ValueError("pictures: draws 2D runs; for a 3D run write snapshots and open "
+                             "them in ParaView (see 'granflow export')")
+        if self.params.contact_forces and not hasattr(st, "wa"):
+            raise ValueError("pictures: contact_forces needs the whole-law engine (the slot "
+                             "engine keeps no per-contact force); set contact_forces: false")
         d = self._resolve_directory(sim)
         d.mkdir(parents=True, exist_ok=True)
         self.directory = str(d)
@@ -117,9 +141,24 @@ class Pictures(Diagnostic):
         if self.params.limits is not None:
             self.limits = tuple(float(v) for v in self.params.limits)
         else:
-            walls = wall_segments(st.wa, st.wb, st.wact)
+            walls = self.walls(sim)
             self.limits = default_limits(walls if len(walls) else None, st.pos, st.rad)
+        if self.speed_top is None:
+            self.speed_top = free_fall_speed(self.limits, sim.cfg.gravity)
         self.sample(sim)
+
+    @staticmethod
+    def walls(sim) -> np.ndarray:
+        """(S, 2, 2) wall segments present now (m): the whole-law engine's segments, or the
+        slot engine's segment rows (2D) that are active."""
+        from granflow.viz.frames import wall_segments
+
+        st = sim.state
+        if hasattr(st, "wa"):
+            return wall_segments(st.wa, st.wb, st.wact)
+        W = st.W
+        keep = (W.kind == WALL_SEGMENT) & (W.act != 0)
+        return np.stack([W.geo[keep][:, 0:2], W.geo[keep][:, 3:5]], axis=1)
 
     def _colours(self, sim):
         from granflow.viz import frames as fr
@@ -127,13 +166,15 @@ class Pictures(Diagnostic):
         st = sim.state
         mode = self.params.colour_by
         if mode == "layer":
-            return fr.colours_by_layer(self.layer[sim.ids]), ""
+            return fr.colours_by_layer(self.layer[sim.ids], self.params.layers), None
         if mode == "speed":
-            c, top = fr.colours_by_speed(st.vel, self.params.speed_max)
-            return c, f", colour: speed 0 .. {top:.3g} m/s"
+            c, top = fr.colours_by_speed(st.vel, self.speed_top)
+            if self.speed_top is None and top > 0:  # no gravity: the first moving frame's
+                self.speed_top = top
+            return c, (fr.SPEED_CMAP, 0.0, top if top > 0 else 1.0, "speed |v| (m/s)")
         if mode == "material":
-            return fr.colours_by_material(st.mat), ""
-        return fr.uniform_colours(len(st.pos)), ""
+            return fr.colours_by_material(st.mat), None
+        return fr.uniform_colours(len(st.pos)), None
 
     @staticmethod
     def force_chains(st):
@@ -161,18 +202,58 @@ class Pictures(Diagnostic):
         return np.concatenate(segs), np.concatenate(mags)
 
     def sample(self, sim):
-        from granflow.viz.frames import render_frame, wall_segments
+        from granflow.viz.background import FrameQueue
 
         st = sim.state
-        colours, extra = self._colours(sim)
+        colours, bar = self._colours(sim)
         forces = self.force_chains(st) if self.params.contact_forces else None
         path = Path(self.directory) / f"frame_{len(self.frames):05d}.png"
-        render_frame(path, st.pos, st.rad, colours, wall_segments(st.wa, st.wb, st.wact),
-                     forces=forces, title=f"t = {sim.time:.5g} s{extra}", limits=self.limits,
-                     size_px=self.params.size_px, dpi=self.params.dpi)
+        title = f"t = {sim.time:.4f} s"
+        if sim.cfg.title:
+            title = f"{sim.cfg.title}\n{title}"
+        job = {"positions": st.pos.copy(), "radii": st.rad.copy(), "colours": colours,
+               "walls": self.walls(sim), "forces": forces, "title": title,
+               "limits": self.limits, "size_px": self.params.size_px, "dpi": self.params.dpi,
+               "colour_bar": bar}
+        if self.queue is None:
+            self.queue = FrameQueue(background=self.params.background)
+            self.table = self._palette() if self.params.palette else False
+        job["palette"] = self.table
+        self.queue.submit(path, job)
         self.frames.append(str(path))
 
+    def _palette(self):
+        """The run's fixed PNG palette: the colours this colouring can use (the colour map's,
+        for speed), so a value has the same colour in every frame."""
+        import matplotlib
+
+        from granflow.viz import frames as fr
+
+        mode = self.params.colour_by
+        shades = 3
+        if mode == "speed":  # 40 steps of the colour map, edges in 2 shades: 237 colours
+            colours = matplotlib.colormaps[fr.SPEED_CMAP](np.linspace(0.0, 1.0, 40))
+            shades = 2
+        elif mode == "layer":
+            colours = fr.layer_palette(max(self.params.layers, len(fr.LAYER_COLOURS)))[:20]
+        elif mode == "material":
+            colours = np.array([fr._rgba(c) for c in fr.MATERIAL_COLOURS])
+        else:
+            colours = fr.uniform_colours(1)
+        return fr.frame_palette(np.vstack([colours, fr._rgba("#c0152f")]), shades=shades)
+
+    def write(self, sim, out):
+        """At a checkpoint: every frame taken so far is written before the state is saved."""
+        if self.queue is not None:
+            self.queue.drain()
+
     def finish(self, sim, out):
+        if self.queue is not None:
+            self.queue.close()
+            self.notes += self.queue.notes
+            failed = set(self.queue.failed)
+            self.frames = [f for f in self.frames if f not in failed]
+            self.queue = None
         if self.params.animation == "none" or not self.frames or self.animation_path:
             return
         from granflow.viz.animate import assemble
