@@ -64,7 +64,7 @@ def main() -> None:
     ap.add_argument("--warmup", type=int, default=500, help="untimed steps before timing")
     args = ap.parse_args()
     cases = [("1 thread", 1, False), ("2 threads, fixed", 2, False), ("2 threads asked", 2, True)]
-    for _, threads, adapt in cases:  # compile (or load) both cycles before timing anything
+    for _, threads, _adapt in cases:  # compile (or load) both cycles before timing anything
         os.environ["GRANFLOW_ADAPT_THREADS"] = "0"
         build(args.tiles, 10, threads).compile()
     print(f"load average at start: {' '.join(f'{v:.2f}' for v in os.getloadavg())}; "

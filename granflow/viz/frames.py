@@ -229,7 +229,8 @@ def render_frame(target, positions: np.ndarray, radii: np.ndarray, colours=None,
     ``size_px`` pixels wide (height from the aspect of ``limits``, plus a band for the title
     and one for ``colour_bar`` = (cmap, vmin, vmax, label), e.g. the fixed speed scale) is
     written at ``dpi`` (a ``.png`` as an 8-bit palette PNG unless ``palette`` is False; an RGB
-    table from ``frame_palette`` fixes the palette, see ``save_png``) and the path returned. ``limits`` = (xmin, xmax, ymin, ymax) m, default ``default_limits``.
+    table from ``frame_palette`` fixes the palette, see ``save_png``) and the path returned.
+    ``limits`` = (xmin, xmax, ymin, ymax) m, default ``default_limits``.
     """
     from matplotlib.collections import EllipseCollection, LineCollection
 
