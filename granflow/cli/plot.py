@@ -1,14 +1,17 @@
 """``granflow plot``: figures from HDF5 run outputs.
 
-    granflow plot flow RUN.h5 [RUN.h5 ...] [--labels a,b] [--rate] [--mass] -o FIG.png
+    granflow plot flow RUN.h5 [RUN.h5 ...] [--labels a,b] [--rate [--window S] [--no-mean]]
+                       [--mass] -o FIG.png
     granflow plot frame RUN.h5 [--snapshot K] [--colour-by layer|speed|material|none] -o F.png
 
 ``flow`` overlays the discharge curves (``/timeseries/flow``, written by the ``flow``
-diagnostic): cumulative particles, or with ``--rate`` the rate per sampling interval; ``--mass``
-plots kg and kg/s instead. ``frame`` renders stored snapshot K (``/snapshots``, written by the
+diagnostic): cumulative particles, or with ``--rate`` the rate per sampling interval (with ``--window S`` a
+centred moving average over S seconds on top) and each run's mean rate; ``--mass`` plots kg and
+kg/s instead. ``frame`` renders stored snapshot K (``/snapshots``, written by the
 ``snapshots`` diagnostic; negative K counts from the end) with the renderer of the ``pictures``
 diagnostic: the walls present at that time (stored with the snapshot), layers from the heights
-in the first snapshot.
+in the first snapshot, the run's title and time, a scale bar in metres and, by speed, a colour
+bar (default top: the free-fall speed over the frame's height, as in the pictures).
 Exit codes: 0 written, 2 bad input.
 """
 from __future__ import annotations
@@ -26,6 +29,11 @@ def add_parser(sub) -> None:
     f.add_argument("--rate", action="store_true", help="plot the discharge rate instead of the "
                    "cumulative count")
     f.add_argument("--mass", action="store_true", help="mass (kg, kg/s) instead of particles")
+    f.add_argument("--window", type=float, metavar="SECONDS", help="with --rate: also draw a "
+                   "centred moving average over this many seconds (at least one sampling "
+                   "interval of the flow diagnostic)")
+    f.add_argument("--no-mean", action="store_true", help="with --rate: leave out each run's "
+                   "mean rate (dashed line over the time it discharged, value in the legend)")
     f.add_argument("--title", help="figure title")
     f.add_argument("-o", "--output", required=True, help="figure file (png, pdf, svg)")
     f.set_defaults(func=flow_main)
@@ -56,12 +64,16 @@ def flow_main(args) -> int:
     from granflow.viz.flow_curves import plot_flow_curves
 
     labels = None
+    if args.window is not None and not (args.rate and args.window > 0):
+        print(f"granflow plot flow: error: --window {args.window:g}: a positive number of "
+              "seconds, with --rate", file=sys.stderr)
+        return 2
     if args.labels is not None:
         labels = [s.strip() for s in args.labels.split(",")]
     try:
         out = plot_flow_curves(args.runs, labels, out=args.output,
                                quantity="rate" if args.rate else "cumulative", mass=args.mass,
-                               title=args.title)
+                               title=args.title, window=args.window, show_mean=not args.no_mean)
     except (OSError, ValueError) as exc:
         print(f"granflow plot flow: error: {exc}", file=sys.stderr)
         return 2
@@ -122,6 +134,9 @@ def load_snapshot(path, k: int) -> dict:
             keep = np.array([removed.get(w, np.inf) > out["time"] for w in ids])
             walls = np.stack([a, b], axis=1)[keep]
         out["walls"] = walls
+        raw = yaml.safe_load(f.attrs.get("config_yaml", "")) or {}
+        out["title"] = str(raw.get("title") or "")
+        out["gravity"] = tuple(raw.get("gravity") or (0.0, 0.0))
     return out
 
 
@@ -161,20 +176,24 @@ def frame_main(args) -> int:
         print(f"granflow plot frame: error: {exc}", file=sys.stderr)
         return 2
     pos, rad = s["position"], s["radius"]
-    extra = ""
+    bar = None
+    walls = s["walls"] if len(s["walls"]) else None
+    if limits is None:
+        limits = fr.default_limits(walls, s["position0"], rad)
     if args.colour_by == "layer":
         colours = fr.colours_by_layer(fr.layer_index(s["y0"], args.layers))
-    elif args.colour_by == "speed":
-        colours, top = fr.colours_by_speed(s["velocity"], args.speed_max)
-        extra = f", colour: speed 0 .. {top:.3g} m/s"
+    elif args.colour_by == "speed":  # the pictures diagnostic's default scale: free fall
+        top = args.speed_max or fr.free_fall_speed(limits, s["gravity"])
+        colours, top = fr.colours_by_speed(s["velocity"], top)
+        bar = (fr.SPEED_CMAP, 0.0, top if top > 0 else 1.0, "speed |v| (m/s)")
     elif args.colour_by == "material":
         colours = fr.colours_by_material(s["material"])
     else:
         colours = fr.uniform_colours(len(pos))
-    walls = s["walls"] if len(s["walls"]) else None
-    if limits is None:
-        limits = fr.default_limits(walls, s["position0"], rad)
-    fr.render_frame(args.output, pos, rad, colours, walls, title=f"t = {s['time']:.5g} s{extra}",
-                    limits=limits, size_px=args.size_px, dpi=args.dpi)
+    title = f"t = {s['time']:.4f} s"
+    if s["title"]:
+        title = f"{s['title']}\n{title}"
+    fr.render_frame(args.output, pos, rad, colours, walls, title=title, limits=limits,
+                    size_px=args.size_px, dpi=args.dpi, colour_bar=bar)
     print(f"{args.output}: snapshot {s['index']} (t = {s['time']:.6g} s, {len(pos)} particles)")
     return 0

@@ -12,9 +12,11 @@ from pathlib import Path
 import numpy as np
 
 # alternating qualitative colours for horizontal layers: dark/light pairs of distinct hues, so
-# neighbouring layers always contrast and a funnel (core) flow shows as bands bent downwards
+# neighbouring layers always contrast and a funnel (core) flow shows as bands bent downwards;
+# 20 distinct colours (the first 8 are the classic set), so up to 20 layers each has its own
 LAYER_COLOURS = ("#1f4e9c", "#f2c14e", "#b5332e", "#9fd3e6", "#2e7d32", "#f4a3a8", "#5b3a8c",
-                 "#d9d9d9")
+                 "#d9d9d9", "#8c510a", "#c7e9c0", "#01665e", "#fdb863", "#7a0177", "#c2a5cf",
+                 "#404040", "#80cdc1", "#b35806", "#e5d8bd", "#737300", "#fbe5f0")
 MATERIAL_COLOURS = ("#4c72b0", "#dd8452", "#55a868", "#c44e52", "#8172b3", "#937860", "#da8bc3",
                     "#8c8c8c", "#ccb974", "#64b5cd")
 NEUTRAL = "#8a8f99"
@@ -41,31 +43,16 @@ def layer_index(y: np.ndarray, layers: int, y_range: tuple[float, float] | None 
 
 
 def layer_palette(layers: int) -> np.ndarray:
-    """RGBA (L, 4) of ``layers`` layers, neighbours always contrasting: ``LAYER_COLOURS`` up to
-    8 layers; up to 20, ten hues of matplotlib's tab20 alternating dark and light (layer m: hue
-    m mod 10, dark for even m below 10 and odd m from 10 on), all distinct; beyond 20 that
-    palette repeats (every 20th layer shares a colour)."""
-    if layers <= len(LAYER_COLOURS):
-        return np.array([_rgba(c) for c in LAYER_COLOURS[:max(layers, 1)]])
-    import matplotlib
-
-    tab20 = matplotlib.colormaps["tab20"].colors
-    m = np.arange(min(layers, 20))
-    light = np.where(m < 10, m % 2, (m + 1) % 2)
-    table = np.array([(*tab20[2 * (k % 10) + li], 1.0) for k, li in zip(m, light, strict=True)])
-    return table[np.arange(layers) % len(table)]
+    """RGBA (layers, 4): the colour of each of ``layers`` layers (``LAYER_COLOURS``, dark and
+    light alternating; all distinct up to 20 layers, beyond that every 20th shares one)."""
+    table = np.array([_rgba(c) for c in LAYER_COLOURS])
+    return table[np.arange(max(int(layers), 1)) % len(table)]
 
 
-def colours_by_layer(index: np.ndarray, layers: int | None = None) -> np.ndarray:
-    """RGBA (N, 4) for layer indices of ``layers`` layers (default: the largest index + 1),
-    from ``layer_palette``: up to 20 layers each has its own colour."""
-    index = np.asarray(index, np.int64)
-    if layers is None:
-        layers = int(index.max()) + 1 if len(index) else 1
-    if layers <= len(LAYER_COLOURS):  # the classic 8-colour cycle (as before)
-        layers = len(LAYER_COLOURS)
-    table = layer_palette(layers)
-    return table[index % len(table)]
+def colours_by_layer(index: np.ndarray) -> np.ndarray:
+    """RGBA (N, 4) for layer indices (0 = lowest), from ``LAYER_COLOURS``."""
+    table = np.array([_rgba(c) for c in LAYER_COLOURS])
+    return table[np.asarray(index, np.int64) % len(table)]
 
 
 def colours_by_material(material: np.ndarray) -> np.ndarray:

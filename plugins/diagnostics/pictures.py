@@ -166,7 +166,7 @@ class Pictures(Diagnostic):
         st = sim.state
         mode = self.params.colour_by
         if mode == "layer":
-            return fr.colours_by_layer(self.layer[sim.ids], self.params.layers), None
+            return fr.colours_by_layer(self.layer[sim.ids]), None
         if mode == "speed":
             c, top = fr.colours_by_speed(st.vel, self.speed_top)
             if self.speed_top is None and top > 0:  # no gravity: the first moving frame's
@@ -235,7 +235,7 @@ class Pictures(Diagnostic):
             colours = matplotlib.colormaps[fr.SPEED_CMAP](np.linspace(0.0, 1.0, 40))
             shades = 2
         elif mode == "layer":
-            colours = fr.layer_palette(max(self.params.layers, len(fr.LAYER_COLOURS)))[:20]
+            colours = fr.layer_palette(min(self.params.layers, len(fr.LAYER_COLOURS)))
         elif mode == "material":
             colours = np.array([fr._rgba(c) for c in fr.MATERIAL_COLOURS])
         else:

@@ -77,3 +77,61 @@ def test_plot_frame_cli(outputs, tmp_path):
         assert rc == 0 and non_blank(png)
     assert main(["plot", "frame", str(outputs[0]), "--snapshot", "99", "-o",
                  str(tmp_path / "x.png")]) == 2
+
+
+def test_rate_window_and_mean_rate(outputs, tmp_path, capsys):
+    from granflow.viz.flow_curves import mean_rate
+
+    data = read_flow(outputs[0])
+    with h5py.File(outputs[0]) as f:
+        expected = f["summary"].attrs["flow.mean_rate"]
+    m = mean_rate(data["t"], data["cumulative"])
+    assert m is not None and m[0] == pytest.approx(expected, rel=1e-12)
+    png = tmp_path / "rate.png"
+    assert main(["plot", "flow", str(outputs[0]), "--rate", "--window", "0.01",
+                 "-o", str(png)]) == 0 and non_blank(png)
+    assert main(["plot", "flow", str(outputs[0]), "--window", "0.01", "-o", str(png)]) == 2
+    assert "with --rate" in capsys.readouterr().err
+    assert main(["plot", "flow", str(outputs[0]), "--rate", "--window", "1e-5",
+                 "-o", str(png)]) == 2
+    assert "shorter than the sampling interval" in capsys.readouterr().err
+
+
+def test_smoothing_keeps_a_constant_and_the_area_of_a_pulse():
+    from granflow.viz.flow_curves import smoothed
+
+    t = np.arange(1, 101) * 1e-3
+    assert np.allclose(smoothed(t, np.full(100, 7.0), 0.005), 7.0, rtol=0, atol=1e-12)
+    pulse = np.zeros(100)
+    pulse[50] = 1000.0
+    s = smoothed(t, pulse, 0.005)
+    assert np.count_nonzero(s) == 5 and s.sum() == pytest.approx(1000.0, rel=1e-12)
+
+
+def test_layer_colours_distinct_up_to_twenty():
+    from granflow.viz.frames import colours_by_layer, layer_palette
+
+    for n in (8, 10, 20):
+        c = colours_by_layer(np.arange(n))
+        assert len(np.unique(c, axis=0)) == n
+    assert len(layer_palette(10)) == 10
+    # neighbouring layers contrast in lightness (dark/light alternating)
+    lum = layer_palette(10)[:, :3] @ np.array([0.299, 0.587, 0.114])
+    assert np.all(np.abs(np.diff(lum)) > 0.05)
+
+
+def test_frame_title_scale_bar_and_fixed_speed_bar(outputs, tmp_path):
+    from granflow.viz.frames import scale_length
+
+    assert [scale_length(w) for w in (0.3, 0.2, 1.0, 0.04)] == [0.05, 0.02, 0.2, 0.005]
+    a, b = tmp_path / "a.png", tmp_path / "b.png"
+    for k, png in ((0, a), (-1, b)):
+        assert main(["plot", "frame", str(outputs[0]), "--snapshot", str(k), "--colour-by",
+                     "speed", "--speed-max", "0.5", "--size-px", "300",
+                     "--limits=-0.05,0.25,-0.02,0.1", "-o", str(png)]) == 0
+    with Image.open(a) as ia, Image.open(b) as ib:
+        assert ia.mode == "P" and ia.size == ib.size
+        pa, pb = np.asarray(ia.convert("RGB")), np.asarray(ib.convert("RGB"))
+    # a colour bar band below the picture; the same scale in both frames
+    assert len(np.unique(pa[-40:-20].reshape(-1, 3), axis=0)) > 20
+    assert np.abs(pa[-56:].astype(int) - pb[-56:]).mean() < 2.0
