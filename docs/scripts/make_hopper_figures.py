@@ -1,6 +1,7 @@
 """Regenerate the vibrated-hopper figures in docs/figures/hopper/ (docs/hopper.md).
 
     python docs/scripts/make_hopper_figures.py            # the small hopper (~10 min, 2 cores)
+    python docs/scripts/make_hopper_figures.py --only fill,discharge   # those runs' figures
     python docs/scripts/make_hopper_figures.py --full     # also plot the full-size runs, if
                                                           # runs/hopper/{fill,discharge}.h5 exist
 
@@ -47,11 +48,11 @@ STUDIES = {  # figure name -> runs overlaid (thesis figure they stand in for)
 }
 
 
-def run_all(skip_existing: bool) -> None:
+def run_all(skip_existing: bool, names: list[str]) -> None:
     from granflow.config.loader import load_config
     from granflow.experiment import run_experiment
 
-    for name, _ in RUNS:
+    for name in names:
         cfg = load_config(ROOT / SMALL / f"{name}.yaml")
         out = ROOT / cfg.output.path
         if skip_existing and out.exists():
@@ -94,15 +95,17 @@ def snapshots(name: str, times: list[float], fig_name: str, root: str = "runs/ho
     path = output(name, root)
     with h5py.File(path) as f:
         stamps = np.array([f["snapshots"][k].attrs["time"] for k in sorted(f["snapshots"])])
-    fig = Figure(figsize=(4.2 * len(times), 5.2))
+    fig = Figure(figsize=(4.2 * len(times), 5.4))
     FigureCanvasAgg(fig)
     for k, t in enumerate(times):
         s = load_snapshot(path, int(np.argmin(np.abs(stamps - t))))
         ax = fig.add_subplot(1, len(times), k + 1)
         colours = fr.colours_by_layer(fr.layer_index(s["y0"], layers))
         limits = fr.default_limits(s["walls"], s["position0"], s["radius"])
-        fr.render_frame(ax, s["position"], s["radius"], colours, s["walls"], limits=limits,
-                        title=f"t = {s['time']:.2f} s")
+        fr.render_frame(ax, s["position"], s["radius"], colours, s["walls"], limits=limits)
+        ax.set_title(f"t = {s['time']:.2f} s", fontsize=11)
+    if s["title"]:
+        fig.suptitle(f"{s['title']}: {layers} layers by initial height", fontsize=12)
     fig.tight_layout()
     fig.savefig(OUT / f"{fig_name}.png", dpi=110)
     print(f"wrote {OUT / fig_name}.png")
@@ -123,22 +126,36 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--full", action="store_true", help="also plot the full-size runs")
     ap.add_argument("--keep", action="store_true", help="keep small-hopper outputs that exist")
+    ap.add_argument("--only", help="comma-separated runs (e.g. fill,discharge): run only these "
+                    "and draw only the figures made from them alone")
     args = ap.parse_args(argv)
     os.chdir(ROOT)  # the configs' output and start_from paths are relative to the repo root
     OUT.mkdir(parents=True, exist_ok=True)
-    run_all(skip_existing=args.keep)
+    names = [n for n, _ in RUNS]
+    if args.only:
+        only = [n.strip() for n in args.only.split(",") if n.strip()]
+        unknown = sorted(set(only) - set(names))
+        if unknown:
+            ap.error(f"--only: unknown runs {', '.join(unknown)} (runs: {', '.join(names)})")
+        names = [n for n in names if n in only]
+    run_all(skip_existing=args.keep, names=names)
     from granflow.viz.flow_curves import plot_flow_curves
 
     labels = dict(RUNS)
-    for fig_name, (names, thesis) in STUDIES.items():
+    for fig_name, (study, thesis) in STUDIES.items():
+        if not set(study) <= set(names):
+            continue
         for quantity in ("cumulative", "rate"):
-            plot_flow_curves([output(n) for n in names], [labels[n] for n in names],
+            plot_flow_curves([output(n) for n in study], [labels[n] for n in study],
                              out=OUT / f"{fig_name}_{quantity}.png", quantity=quantity,
+                             window=0.02 if quantity == "rate" else None,
                              title=f"small hopper: {fig_name.split('_')[1]} ({thesis} analogue)")
-    last_frame("fill", "small_fill")
-    snapshots("discharge", [0.0, 0.5, 1.0, 1.6], "small_discharge_snapshots")
-    snapshots("discharge_no_damping", [0.0, 0.5, 1.0, 1.6], "small_discharge_no_damping_snapshots")
-    print("\n".join(flow_table([n for n, _ in RUNS if n.startswith("discharge")])))
+    if "fill" in names:
+        last_frame("fill", "small_fill")
+    for name in ("discharge", "discharge_no_damping"):
+        if name in names:
+            snapshots(name, [0.0, 0.5, 1.0, 1.6], f"small_{name}_snapshots")
+    print("\n".join(flow_table([n for n in names if n.startswith("discharge")])))
     if args.full:
         full = ROOT / "runs" / "hopper"
         if not (full / "discharge.h5").exists():

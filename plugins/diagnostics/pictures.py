@@ -2,7 +2,7 @@
 
 One frame at the start and one every interval (default n_steps / 100), written as
 ``frame_00000.png``, ``frame_00001.png``, ... into ``directory`` (default: next to the output
-file, ``<output stem>_frames``), as 8-bit palette PNGs (``palette``; a quarter of the RGBA
+file, ``<output stem>_frames``), as 8-bit palette PNGs (``palette``; about a fifth of the RGBA
 size). Frames are drawn in a worker process while the run goes on (``background``; see
 granflow/viz/background.py: a renderer that fails never loses the run, its frames are drawn in
 the run's process instead). Each frame has the run's title and the time, a scale bar in metres
@@ -52,8 +52,8 @@ class PicturesParams(IntervalParams):
     layers: Integer = Field(8, ge=1, le=1000, description="number of horizontal layers "
                         "(colour_by: layer)", json_schema_extra={"unit": "1"})
     speed_max: FiniteFloat | None = Field(
-        None, gt=0, description="speed at the top of the colour scale (colour_by: speed; "
-        "default: each frame's largest speed)", json_schema_extra={"unit": "m/s"})
+        None, gt=0, description="speed at the top of the colour scale, the same in every "
+        "frame (colour_by: speed; default: sqrt(2 |g| H), a fall over the frame's height H)", json_schema_extra={"unit": "m/s"})
     contact_forces: bool = Field(False, description="draw force chains (lines between the "
                                  "centres of contacting particles, and from a centre to its "
                                  "wall contact; width ~ |f|)", json_schema_extra={"unit": "-"})
