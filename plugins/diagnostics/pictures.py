@@ -53,7 +53,8 @@ class PicturesParams(IntervalParams):
                         "(colour_by: layer)", json_schema_extra={"unit": "1"})
     speed_max: FiniteFloat | None = Field(
         None, gt=0, description="speed at the top of the colour scale, the same in every "
-        "frame (colour_by: speed; default: sqrt(2 |g| H), a fall over the frame's height H)", json_schema_extra={"unit": "m/s"})
+        "frame (colour_by: speed; default: sqrt(2 |g| H), a fall over the frame's height H)",
+        json_schema_extra={"unit": "m/s"})
     contact_forces: bool = Field(False, description="draw force chains (lines between the "
                                  "centres of contacting particles, and from a centre to its "
                                  "wall contact; width ~ |f|)", json_schema_extra={"unit": "-"})
