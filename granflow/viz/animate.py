@@ -14,9 +14,9 @@ def ffmpeg_available() -> bool:
 
 
 def write_gif(frames: Sequence[str | Path], out: str | Path, fps: float = 10.0) -> Path:
-    """Frames (image files, in order) into a looping GIF at ``fps`` frames per second. Each
-    frame is reduced to an adaptive 256-colour palette (held in memory: ~1 byte per pixel per
-    frame)."""
+    """Frames (image files, in order) into a looping GIF at ``fps`` frames per second. Palette
+    PNGs (the ``pictures`` default) are taken as they are; other frames are reduced to an
+    adaptive 256-colour palette (held in memory: ~1 byte per pixel per frame)."""
     from PIL import Image
 
     if not frames:
@@ -26,7 +26,11 @@ def write_gif(frames: Sequence[str | Path], out: str | Path, fps: float = 10.0) 
     images = []
     for f in frames:
         with Image.open(f) as im:
-            images.append(im.convert("RGB").convert("P", palette=Image.Palette.ADAPTIVE))
+            if im.mode == "P" and "transparency" not in im.info:
+                im.load()
+                images.append(im.copy())
+            else:
+                images.append(im.convert("RGB").convert("P", palette=Image.Palette.ADAPTIVE))
     duration = max(20, round(1000.0 / fps))  # ms; browsers slow down anything shorter
     images[0].save(out, save_all=True, append_images=images[1:], duration=duration, loop=0,
                    optimize=False, disposal=1)

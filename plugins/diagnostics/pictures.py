@@ -113,6 +113,7 @@ class Pictures(Diagnostic):
         self.speed_top: float | None = params.speed_max
         self.queue = None  # FrameQueue, made at the first frame (not part of the state)
         self.table = False  # the fixed PNG palette (RGB rows) or False
+        self.timing: list[str] = []  # for the report: where the frames' wall time went
 
     def _resolve_directory(self, sim) -> Path:
         if self.params.directory is not None:
@@ -254,13 +255,22 @@ class Pictures(Diagnostic):
             self.notes += self.queue.notes
             failed = set(self.queue.failed)
             self.frames = [f for f in self.frames if f not in failed]
+            where = "a worker process" if self.params.background else "the run's process"
+            self.timing = [f"frames drawn in {where}; the run spent {self.queue.seconds:.2f} s "
+                           "on them" + (" (waiting for the worker)" if self.params.background
+                                        else "")]
             self.queue = None
         if self.params.animation == "none" or not self.frames or self.animation_path:
             return
+        import time
+
         from granflow.viz.animate import assemble
 
+        t0 = time.perf_counter()
         path, note = assemble(self.frames, Path(self.directory) / "animation",
                               self.params.animation, self.params.fps)
+        self.timing.append(f"{self.params.animation} assembled in "
+                           f"{time.perf_counter() - t0:.2f} s")
         self.animation_path = str(path)
         if note:
             self.notes.append(note)
@@ -275,4 +285,6 @@ class Pictures(Diagnostic):
         if self.animation_path:
             lines.append(f"pictures: animation {self.animation_path}")
         lines += [f"pictures: {n}" for n in self.notes]
+        if self.timing:
+            lines.append("pictures: " + "; ".join(self.timing))
         return lines

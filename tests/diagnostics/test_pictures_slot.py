@@ -103,5 +103,10 @@ def test_report_splits_the_wall_time(tmp_path):
     assert sum(parts) == pytest.approx(s["time_total"], rel=1e-9)
     assert "threads: 1" in s["threads_report"]
     gif = tmp_path / "r_frames" / "animation.gif"
+    frames = result.sim.diagnostics[0].frames
     with Image.open(gif) as im:
-        assert im.n_frames == len(result.sim.diagnostics[0].frames)
+        assert im.n_frames == len(frames)
+        im.seek(len(frames) - 1)  # palette frames go into the GIF as they are
+        assert np.array_equal(np.asarray(im.convert("RGB")), pixels(frames[-1]))
+    assert any(line.startswith("pictures: frames drawn in a worker process")
+               for line in result.sim.diagnostics[0].report())
