@@ -104,6 +104,9 @@ def snapshots(name: str, times: list[float], fig_name: str, root: str = "runs/ho
         limits = fr.default_limits(s["walls"], s["position0"], s["radius"])
         fr.render_frame(ax, s["position"], s["radius"], colours, s["walls"], limits=limits)
         ax.set_title(f"t = {s['time']:.2f} s", fontsize=11)
+        ax.set_xlabel("x (m)")
+        if k == 0:
+            ax.set_ylabel("y (m)")
     if s["title"]:
         fig.suptitle(f"{s['title']}: {layers} layers by initial height", fontsize=12)
     fig.tight_layout()
