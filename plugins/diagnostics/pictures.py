@@ -16,15 +16,14 @@ and, coloured by speed, a colour bar. Colours (``colour_by``):
   the largest speed of the first frame in which anything moves);
 - ``material``: one colour per material; ``none``: all grey.
 
-Walls are black lines (removed walls are not drawn); ``contact_forces`` adds the force chains
-(whole-law engine only: the slot engine keeps no per-contact force): a red line between the
-centres of every pair of contacting particles (and from a particle's centre to its contact
-point on a wall), of width proportional to |f| / max |f| in the frame. The axes ``limits``
-([x_min, x_max, y_min, y_max], m) are fixed for all frames (default: the bounding box of the
-walls and the particles at the start, plus a 5 % margin). ``animation`` (gif with Pillow; mp4
-through matplotlib's ffmpeg writer when ffmpeg is installed, else a gif and a note in the
-report) is assembled at the end of the run as ``animation.gif`` / ``animation.mp4`` in the
-frames directory, at ``fps`` frames per second.
+Walls are black lines (removed walls are not drawn); ``contact_forces`` adds the force chains:
+a red line between the centres of every pair of contacting particles (and from a particle's
+centre to its contact point on a wall), of width proportional to |f| / max |f| in the frame.
+The axes ``limits`` ([x_min, x_max, y_min, y_max], m) are fixed for all frames (default: the
+bounding box of the walls and the particles at the start, plus a 5 % margin). ``animation``
+(gif with Pillow; mp4 through matplotlib's ffmpeg writer when ffmpeg is installed, else a gif
+and a note in the report) is assembled at the end of the run as ``animation.gif`` /
+``animation.mp4`` in the frames directory, at ``fps`` frames per second.
 """
 from __future__ import annotations
 
@@ -36,8 +35,6 @@ import numpy as np
 from granflow_plugins.diagnostics._interval import IntervalParams
 from pydantic import Field, field_validator
 
-from granflow.engine.constants import WALL_SEGMENT
-from granflow.engine.layout import I_NPAIRS, I_NWPAIRS
 from granflow.plugin_api import Diagnostic, FiniteFloat, Integer
 
 
@@ -132,9 +129,6 @@ class Pictures(Diagnostic):
         if st.pos.shape[1] != 2:
             raise ValueError("pictures: draws 2D runs; for a 3D run write snapshots and open "
                              "them in ParaView (see 'granflow export')")
-        if self.params.contact_forces and not hasattr(st, "wa"):
-            raise ValueError("pictures: contact_forces needs the whole-law engine (the slot "
-                             "engine keeps no per-contact force); set contact_forces: false")
         d = self._resolve_directory(sim)
         d.mkdir(parents=True, exist_ok=True)
         self.directory = str(d)
@@ -151,16 +145,11 @@ class Pictures(Diagnostic):
 
     @staticmethod
     def walls(sim) -> np.ndarray:
-        """(S, 2, 2) wall segments present now (m): the whole-law engine's segments, or the
-        slot engine's segment rows (2D) that are active."""
+        """(S, 2, 2) wall segments present now (m), on either engine (2D)."""
         from granflow.viz.frames import wall_segments
 
         st = sim.state
-        if hasattr(st, "wa"):
-            return wall_segments(st.wa, st.wb, st.wact)
-        W = st.W
-        keep = (W.kind == WALL_SEGMENT) & (W.act != 0)
-        return np.stack([W.geo[keep][:, 0:2], W.geo[keep][:, 3:5]], axis=1)
+        return wall_segments(st.wa, st.wb, st.wact)
 
     def _colours(self, sim):
         from granflow.viz import frames as fr
@@ -178,29 +167,28 @@ class Pictures(Diagnostic):
             return fr.colours_by_material(st.mat), None
         return fr.uniform_colours(len(st.pos)), None
 
+    @classmethod
+    def capabilities(cls, params) -> frozenset[str]:
+        return frozenset({"contact_forces"}) if params.contact_forces else frozenset()
+
     @staticmethod
-    def force_chains(st):
+    def force_chains(sim):
         """(segments (K, 2, 2), |f| (K,)) of the active contacts: ball-ball from centre to
         centre (j's periodic image across a periodic boundary), ball-wall from the centre to
         the closest point of the wall segment."""
-        n = int(st.sim_i[I_NPAIRS])
-        act = st.pairs["act"][:n] != 0
-        i = st.pairs["i"][:n][act]
-        j = st.pairs["j"][:n][act]
-        sh = st.pairs["sh"][:n][act]
-        segs = [np.stack([st.pos[i], st.pos[j] + sh], axis=1)]
-        mags = [np.hypot(st.pf[:n, 0][act], st.pf[:n, 1][act])]
-        nw = int(st.sim_i[I_NWPAIRS])
-        wact = st.wpairs["act"][:nw] != 0
-        if wact.any():
-            wi = st.wpairs["i"][:nw][wact]
-            w = st.wpairs["w"][:nw][wact]
+        st = sim.state
+        c = sim.contact_network()
+        i, j = c["i"], c["j"]
+        segs = [np.stack([st.pos[i], st.pos[j] + c["shift"]], axis=1)]
+        mags = [np.hypot(c["force"][:, 0], c["force"][:, 1])]
+        if len(c["wall_i"]):
+            wi, w, wf = c["wall_i"], c["wall_row"], c["wall_force"]
             p, a, b = st.pos[wi], st.wa[w], st.wb[w]
             e = b - a
             s = np.clip(np.einsum("kj,kj->k", p - a, e)
                         / np.maximum(np.einsum("kj,kj->k", e, e), 1e-300), 0.0, 1.0)
             segs.append(np.stack([p, a + s[:, None] * e], axis=1))
-            mags.append(np.hypot(st.wf[:nw, 0][wact], st.wf[:nw, 1][wact]))
+            mags.append(np.hypot(wf[:, 0], wf[:, 1]))
         return np.concatenate(segs), np.concatenate(mags)
 
     def sample(self, sim):
@@ -208,7 +196,7 @@ class Pictures(Diagnostic):
 
         st = sim.state
         colours, bar = self._colours(sim)
-        forces = self.force_chains(st) if self.params.contact_forces else None
+        forces = self.force_chains(sim) if self.params.contact_forces else None
         path = Path(self.directory) / f"frame_{len(self.frames):05d}.png"
         title = f"t = {sim.time:.4f} s"
         if sim.cfg.title:
