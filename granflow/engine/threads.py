@@ -10,7 +10,7 @@ wait minutes at exit in ``tbb::finalize``. granflow therefore sets the order its
    used as given (the documented override; ``tbb`` gets a warning in the run report);
 2. otherwise ``omp`` when numba's OpenMP pool loads (it needs the OpenMP runtime, libgomp on
    Linux: checked here, at start);
-3. otherwise ``workqueue`` (numba's own, always present; 2-3x slower than omp), with a note
+3. otherwise ``workqueue`` (numba's own, always present; 2-6x slower than omp), with a note
    saying which library is missing;
 4. ``tbb`` never, unless asked for by name.
 
@@ -77,7 +77,7 @@ def choose_layer() -> dict[str, str]:
         if ok:
             break
         note = (f"numba's OpenMP layer does not load ({why}): using {FALLBACK_ORDER[1]}, "
-                "2-3x slower; install the OpenMP runtime (libgomp1) for omp")
+                "2-6x slower; install the OpenMP runtime (libgomp1) for omp")
     numba.config.THREADING_LAYER = layer
     if not os.environ.get(ENV_PRIORITY):
         os.environ[ENV_PRIORITY] = PRIORITY
