@@ -19,8 +19,10 @@ from granflow.config.loader import dump_yaml
 from granflow.engine.layout import FIX_REMOVED
 from granflow.engine.simulation import STOP_SIGNALS, RunInterrupted, Simulation
 from granflow.engine.slot_simulation import SlotSimulation
+from granflow.engine.threads import report_line
 from granflow.io import checkpoint, output_guard, plain
 from granflow.io.hdf5 import RunWriter
+from granflow.run_timing import RunTiming
 
 MIN_STEPS_PER_CONTACT = 20
 
@@ -213,6 +215,13 @@ def _hms(seconds: float) -> str:
     return f"{s // 3600:d}:{s % 3600 // 60:02d}:{s % 60:02d}"
 
 
+def threads_line(sim) -> str:
+    """Which threading layer ran the cycle, on how many threads (engine/threads.py)."""
+    sel = sim.selection
+    parallel = getattr(sel, "parallel", not getattr(sel, "events", False))
+    return report_line(sim.threads, parallel, getattr(sim, "thread_choice", None))
+
+
 def build_simulation(cfg, registry=None, restore=None) -> Simulation:
     """``Simulation(cfg)`` with the checkpoint named by the config's ``start_from`` loaded and
     passed in (the engine reads no files); ``restore``, a loaded checkpoint of this config,
@@ -320,6 +329,9 @@ def _run(cfg, out_path, echo, progress, resume) -> RunResult:
                 plain.encode(d.save_state())
             except TypeError as exc:
                 raise ValueError(f"diagnostic '{d.name}': {exc}") from None
+    choice = getattr(sim, "thread_choice", None)
+    if choice is not None and choice.note:
+        echo(f"  threads: {choice.note}")
     t0 = time.perf_counter()
     sim.compile()
     echo(f"  kernel {'loaded from cache' if sim.compile_cached else 'compiled'} in "
@@ -339,12 +351,15 @@ def _run(cfg, out_path, echo, progress, resume) -> RunResult:
         ckpt_path = checkpoint.path_for(out_path)
     sim.out = writer
 
+    timing = RunTiming()
+
     def save_checkpoint(s: Simulation, finished: bool = False) -> None:
         if ckpt_path is None:
             return
-        if not finished:
-            _flush_partial(writer, s)
-        checkpoint.save(s, ckpt_path, finished=finished, output=out_path, run_id=run_id)
+        with timing.output_time():
+            if not finished:
+                _flush_partial(writer, s)
+            checkpoint.save(s, ckpt_path, finished=finished, output=out_path, run_id=run_id)
 
     bar = Progress() if progress else None
     if bar and resume is not None:
@@ -376,14 +391,18 @@ def _run(cfg, out_path, echo, progress, resume) -> RunResult:
             if writer is not None:
                 _clear_partial(writer)
             for d in sim.diagnostics:  # also without an output file (e.g. pictures' animation)
-                d.finish(sim, writer)
+                with timing.diagnostic_time(d.name):
+                    d.finish(sim, writer)
             if writer is not None:
-                _write_walls(writer, sim)
-                writer.summary(measured, wall_seconds=sim.wall_seconds,
-                               stop_reason=sim.stop_reason or "",
-                               interrupted=interrupted is not None,
-                               partial=interrupted is not None, step=sim.step)
-                writer.close()
+                with timing.output_time():
+                    _write_walls(writer, sim)
+                    writer.summary(measured, wall_seconds=sim.wall_seconds,
+                                   stop_reason=sim.stop_reason or "",
+                                   interrupted=interrupted is not None,
+                                   partial=interrupted is not None, step=sim.step,
+                                   threads=sim.threads, threads_report=threads_line(sim),
+                                   **timing.split(sim))
+                    writer.close()
             if interrupted is None:
                 save_checkpoint(sim, finished=True)
     except Exception as exc:  # e.g. a user's on_finish raised, or the disk filled up
@@ -404,6 +423,8 @@ def _run(cfg, out_path, echo, progress, resume) -> RunResult:
     echo(f"  done: {steps} steps in {total:.2f} s wall time ({steps / total:.3g} "
          f"steps/s overall); kernel {sim.wall_seconds:.2f} s ({rate:.3g} steps/s, "
          f"{rate * len(st.pos):.3g} particle-steps/s on {sim.threads} thread(s))")
+    echo("  " + threads_line(sim))
+    echo("  " + RunTiming.report_line(timing.split(sim)))
     if measured["run.removed"]:
         key = "sink_z" if cfg.domain.sink_z is not None else "sink_y"
         echo(f"  {measured['run.removed']:.0f} particles fell below domain.{key} = "

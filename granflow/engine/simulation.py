@@ -15,7 +15,7 @@ from collections.abc import Callable
 import numba
 import numpy as np
 
-from granflow.engine import codegen
+from granflow.engine import codegen, threads
 from granflow.engine.layout import (
     E_CONSTRAINT,
     E_DASHPOT,
@@ -419,15 +419,13 @@ class Simulation:
 
 
     def _thread_count(self, wanted: int | None) -> int:
-        """Threads for the kernel: the config's, else all cores; one for small systems. The
-        results do not depend on it (fixed work chunks, fixed summation order)."""
-        available = numba.config.NUMBA_NUM_THREADS
-        if wanted is not None and wanted > available:
-            raise ValueError(f"threads: {wanted} requested, but numba has {available} "
-                             "(set NUMBA_NUM_THREADS to allow more)")
-        if wanted is None:
-            wanted = available if len(self.state.pos) >= self.SERIAL_BELOW else 1
-        return wanted
+        """Threads for the kernel: the config's, else all cores; one for small systems; fewer
+        where other processes keep cores busy (engine/threads.py, kept in ``thread_choice``
+        for the report). The results do not depend on it (fixed work chunks, fixed summation
+        order)."""
+        self.thread_choice = threads.choose_threads(wanted, len(self.state.pos),
+                                                    self.SERIAL_BELOW)
+        return self.thread_choice.count
 
     # -- running ------------------------------------------------------------------------------
     @property
@@ -506,8 +504,11 @@ class Simulation:
         re-sort (once per run; a run restored from a checkpoint arrives started)."""
         if self.started:
             return
+        spent = self.__dict__.setdefault("diagnostic_seconds", {})  # wall time per diagnostic
         for d in self.diagnostics:
+            t0 = time.perf_counter()
             d.start(self)
+            spent[d.name] = spent.get(d.name, 0.0) + time.perf_counter() - t0
         self.next_sample = [self.step + d.interval_steps if d.interval_steps else None
                             for d in self.diagnostics]
         self.started = True
@@ -536,6 +537,7 @@ class Simulation:
         main = threading.current_thread() is threading.main_thread()
         previous = {s: signal.signal(s, on_signal) for s in STOP_SIGNALS} if main else {}
         chunk = 64
+        spent = self.__dict__.setdefault("diagnostic_seconds", {})
         last_report = time.perf_counter()
         next_checkpoint = (last_report + min(checkpoint_every, FIRST_CHECKPOINT_AFTER)
                            if checkpoint_every else math.inf)
@@ -556,7 +558,9 @@ class Simulation:
                 self.drain_events()
                 for k, d in enumerate(self.diagnostics):
                     if self.next_sample[k] == self.step:
+                        t_d = time.perf_counter()
                         d.sample(self)
+                        spent[d.name] = spent.get(d.name, 0.0) + time.perf_counter() - t_d
                         self.next_sample[k] = self.step + d.interval_steps
                 now = time.perf_counter()
                 if progress and now - last_report >= progress_every:
