@@ -12,7 +12,8 @@ on its floor). The model is the bed's PFC form (``beds.bed_config``: Hooke with 
 spring, viscous beta_n 0.2), which translates exactly; the LAMMPS-equivalent form of
 ``vs_lammps.py`` (a mass-proportional dashpot that may pull, Coulomb on the total force) has
 no exact slot form and stays on the whole-law engine. Each figure is the better of two timed
-runs. Prints figures; asserts nothing.
+runs, in CPU time of the process on one thread (other load on the machine counts less) and
+wall time on more. Prints figures; asserts nothing.
 """
 from __future__ import annotations
 
@@ -54,8 +55,11 @@ def measure(engine: str, tiles: int, steps: int, warmup: int, threads: int,
     best = 0.0
     for _ in range(2):
         t0 = time.perf_counter()
+        c0 = time.process_time()
         sim.advance(steps)
-        best = max(best, n * steps / (time.perf_counter() - t0))
+        # one thread: CPU time (robust to other load on the machine); more: wall time
+        spent = time.process_time() - c0 if threads == 1 else time.perf_counter() - t0
+        best = max(best, n * steps / spent)
     return n, best, compile_s
 
 

@@ -58,16 +58,18 @@ def granflow_submodels():
     from granflow_plugins.contact_damping.viscoelastic import Viscoelastic
     from granflow_plugins.contact_damping.viscous import ViscousSlot
     from granflow_plugins.normal.hertz import HertzNormal
+    from granflow_plugins.normal.hertz_pfc import PfcHertzNormal
     from granflow_plugins.normal.hooke import HookeNormal
     from granflow_plugins.normal.hysteretic import HystereticNormal
     from granflow_plugins.normal.luding import LudingNormal
     from granflow_plugins.rolling.epsd import Epsd
     from granflow_plugins.rolling.sds import RollingSds
+    from granflow_plugins.tangential.hertz_pfc import PfcHertzTangential
     from granflow_plugins.tangential.linear_history import LinearHistory
     from granflow_plugins.tangential.mindlin import Mindlin
     from granflow_plugins.twisting.marshall import Marshall
     from granflow_plugins.twisting.sds import TwistingSds
 
-    return [HookeNormal, HertzNormal, HystereticNormal, LudingNormal, ViscousSlot,
-            MassViscousSlot, Viscoelastic, Tsuji, LinearHistory, Mindlin, Epsd, RollingSds,
-            TwistingSds, Marshall]
+    return [HookeNormal, HertzNormal, PfcHertzNormal, HystereticNormal, LudingNormal,
+            ViscousSlot, MassViscousSlot, Viscoelastic, Tsuji, LinearHistory, PfcHertzTangential,
+            Mindlin, Epsd, RollingSds, TwistingSds, Marshall]

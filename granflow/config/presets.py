@@ -37,15 +37,6 @@ CONTACT_DAMPINGS = {"viscous": ViscousParams, "mass_viscous": MassViscousParams}
 # particle-scope dampings of granflow (kept in `damping:`); others are asked of the registry
 PARTICLE_DAMPINGS = frozenset({"local"})
 
-HERTZ_GAP = (
-    "contact_model.kind 'hertz' (PFC's simplified Hertz-Mindlin) has no slot equivalent yet: "
-    "its tangential law is an incremental shear spring of stiffness k_s(f_n) (with "
-    "shear_force_scaling rescaling the stored force when k_s drops), which the mindlin slot's "
-    "displacement spring k_t = 8 G* a is not; and its normal law mixes the mean G and nu of "
-    "the two materials (wall_properties: ball treats a wall as a second ball of the ball's "
-    "material), which the hertz slot's E* of youngs_modulus and poisson_ratio reproduces only "
-    "for like materials. Give the law as slots (contact: {normal: {kind: hertz}, tangential: "
-    "{kind: mindlin}}) if LAMMPS' Hertz-Mindlin will do")
 
 
 def no_slot_equivalent(option: str, value: Any, why: str) -> ValueError:
@@ -71,6 +62,8 @@ LAWS: dict[str, _Law] = {
     "hysteretic": _Law(HystereticParams, ("notension",), False,
                        lambda p: not p.notension),
     "luding": _Law(LudingParams, ("f0", "phi_f"), True, lambda p: True),
+    # PFC's simplified Hertz-Mindlin: its own normal and tangential slots (hertz_pfc)
+    "hertz": _Law(HertzParams, ("wall_properties",), False, lambda p: False),
 }
 
 
@@ -98,14 +91,11 @@ def slots_from_whole_law(raw: dict) -> dict:
     if not isinstance(cm, dict):
         raise ValueError(f"contact_model: must be a mapping with a kind (got {cm!r})")
     kind = cm.get("kind")
-    if kind == "hertz":
-        HertzParams.model_validate(cm)  # a bad option is reported as such first
-        raise ValueError(HERTZ_GAP)
     if kind not in LAWS:
         raise ValueError(f"contact_model.kind: {kind!r} is not a built-in whole law; the preset "
-                         f"translates {', '.join(sorted(LAWS))} (hertz: no slot equivalent "
-                         "yet), and a third-party contact model has no slot equivalent: give "
-                         "its law as sub-model slots (`contact:`)")
+                         f"translates {', '.join(sorted(LAWS))}, and a third-party contact "
+                         "model has no slot equivalent: give its law as sub-model slots "
+                         "(`contact:`)")
     law = LAWS[kind]
     params = law.Params.model_validate(cm)
     dash, dash_params, particle = _split_damping(out.get("damping", []))
@@ -130,13 +120,19 @@ def slots_from_whole_law(raw: dict) -> dict:
         pulls = law.may_pull(params) or not dash_params.notension
         fn_crit = "total_positive" if pulls else "total"
 
+    normal_kind = "hertz_pfc" if kind == "hertz" else kind
     contact: dict[str, Any] = {
-        "normal": {"kind": kind, **{k: getattr(params, k) for k in law.normal_options
-                                    if getattr(params, k) is not None}},
+        "normal": {"kind": normal_kind, **{k: getattr(params, k) for k in law.normal_options
+                                           if getattr(params, k) is not None}},
     }
     if dash is not None:
         contact["damping"] = _damping_slot(dash, dash_params)
-    contact["tangential"] = {"kind": "linear_history", "cap": "spring"}
+    if kind == "hertz":
+        contact["tangential"] = {"kind": "hertz_pfc", "cap": "spring",
+                                 "wall_properties": params.wall_properties,
+                                 "shear_force_scaling": params.shear_force_scaling}
+    else:
+        contact["tangential"] = {"kind": "linear_history", "cap": "spring"}
     if params.rolling_friction > 0.0:
         contact["rolling"] = {"kind": "epsd", "mu_r": params.rolling_friction}
     contact.update(fn_crit=fn_crit, lever_arm="radius", friction_rule=params.friction_rule)

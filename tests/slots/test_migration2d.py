@@ -65,12 +65,10 @@ def test_the_short_form_runs_as_slots_and_keeps_the_written_config():
 
 def test_a_law_without_exact_slots_stays_on_the_whole_law_engine_and_says_why():
     raw = bin_config()
-    raw["contact_model"] = {"kind": "hertz"}
-    raw["materials"] = {"grain": {"density": 2500.0, "friction": 0.3, "shear_modulus": 1e8,
-                                  "poisson_ratio": 0.3},
-                        "steel": {"friction": 0.4, "shear_modulus": 1e8, "poisson_ratio": 0.3}}
+    raw["contact_model"] = {"kind": "hooke", "shear_dashpot_while_sliding": True}
+    raw["damping"] = [{"kind": "viscous", "beta_n": 0.3, "beta_s": 0.2}]
     cfg = validate(raw)
-    assert cfg.contact is None and "hertz" in cfg._preset_note
+    assert cfg.contact is None and "shear_dashpot_while_sliding" in cfg._preset_note
     assert isinstance(build_simulation(cfg), Simulation)
 
 

@@ -77,6 +77,8 @@ LUD = {"ball": {"k1": 1e8, "k2": 1.5e8, "kc": 2e6, "ks": 1e8},
 LUD_KP = {"ball": {"k1": 1e8, "k2": 3e8, "kc": 2e7, "ks": 1e8, "kp": 5e8},
           "steel": {"k1": 2e8, "k2": 4e8, "kc": 1e7, "ks": 2e8, "kp": 6e8}}
 HOOKE = {"ball": {"kn": 1e8, "ks": 1e8}, "steel": {"kn": 3e8, "ks": 2e8}}
+HERTZ = {"ball": {"shear_modulus": 1e9, "poisson_ratio": 0.3},
+         "steel": {"shear_modulus": 2e9, "poisson_ratio": 0.25}}
 
 
 def case(name, law, damping, materials, marks=()):
@@ -109,6 +111,12 @@ CASES = [
     case("hooke-viscous-pulling-coulomb-with-dashpot", {"kind": "hooke",
                                                         "coulomb_with_dashpot": True},
          [VISCOUS], HOOKE),
+    # PFC's Hertz-Mindlin + viscous: hertz_pfc normal and tangential, force scaling on
+    case("hertz-viscous", {"kind": "hertz"}, [VISCOUS], HERTZ),
+    # ... with the walls' mean properties, PFC's unscaled spring, a dashpot-limited Coulomb
+    slow_case("hertz-mean-walls-unscaled-coulomb-with-dashpot",
+              {"kind": "hertz", "wall_properties": "mean", "shear_force_scaling": False,
+               "coulomb_with_dashpot": True}, [{**VISCOUS, "beta_s": 0.0}], HERTZ),
     # hysteretic + viscous, fn_crit elastic, epsd rolling
     slow_case("hysteretic-tension-rolling", {"kind": "hysteretic", "rolling_friction": 0.05},
               [VISCOUS], HYS),
@@ -218,9 +226,6 @@ def hooke_pair(**law) -> dict:
 
 
 @pytest.mark.parametrize("raw, words", [
-    ({**hooke_pair(), "contact_model": {"kind": "hertz"},
-      "materials": {"ball": {"density": 1.0, "shear_modulus": 1e8, "poisson_ratio": 0.3}}},
-     ["hertz", "no slot equivalent", "incremental shear spring"]),
     ({**hooke_pair(), "contact_model": {"kind": "linear_cohesion"}},
      ["'linear_cohesion'", "not a built-in whole law", "third-party"]),
     ({**hooke_pair(shear_dashpot_while_sliding=True), "damping": [VISCOUS]},
