@@ -376,17 +376,74 @@ def _start_clock(sim, saved_time: float) -> None:
 
 def _adopt_whole_law_walls(sim, saved: Saved) -> None:
     """start_from a whole-law engine's checkpoint on the slot engine (2D): its particles
-    (already taken), its wall segments' positions when the segments are the same; the
-    contacts start afresh (the two engines keep history in other layouts)."""
+    (already taken), its wall segments' positions when the segments are the same, and, when
+    this config is the short form of the same law (translated into slots), the contacts with
+    their history column by column (:func:`_whole_law_history`); else the contacts start
+    afresh."""
     st = sim.state
-    sim.adopted_contacts = False
     same_walls = (sim.dim == 2 and json.loads(saved.meta["segment_wall"]) == sim.wall_ids
                   and bool(np.all(st.W.kind == K_WALL_SEGMENT)))
     sim.adopted_walls = same_walls
     if same_walls:
         st.W.geo[:, 0:2] = saved.state["wa"]
         st.W.geo[:, 3:5] = saved.state["wb"]
+    cols = _whole_law_history(sim, saved)
+    sim.adopted_contacts = cols is not None
+    if cols is not None:
+        n = int(saved.state["sim_i"][I_NPAIRS])
+        st.pairs = _from_whole_law(st.pairs, saved.state["pairs"], n, cols, "j")
+        st.spairs = st.pairs._replace(**{k: np.zeros_like(a)
+                                         for k, a in st.pairs._asdict().items()})
+        st.S.i[I_NPAIRS] = n
+        if same_walls:
+            nw = int(saved.state["sim_i"][I_NWPAIRS])
+            st.wpairs = _from_whole_law(st.wpairs, saved.state["wpairs"], nw, cols, "w")
+            st.swpairs = st.wpairs._replace(**{k: np.zeros_like(a)
+                                               for k, a in st.wpairs._asdict().items()})
+            st.S.i[I_NWPAIRS] = nw
     _start_clock(sim, saved.state["sim_f"][F_T])
+
+
+def _whole_law_history(sim, saved: Saved) -> list[int | None] | None:
+    """For each slot history column, the whole-law column it continues (None: starts at 0,
+    the t2 component of a 2D shear force), when this config is the short form of the saved
+    run's law; else None. Columns are matched by name, the whole law's scalar shear force
+    ``fs`` (along t = (-n_y, n_x)) becoming the t1 component ``fs_t1``; a slot column with no
+    counterpart means the histories differ, and nothing is taken."""
+    written = sim.cfg.as_written()
+    if written.contact_model is None or written.contact_model.kind != saved.meta["contact_model"]:
+        return None
+    names = json.loads(saved.meta["history"])
+    cols: list[int | None] = []
+    for h in sim.history_columns:
+        if h.name in names:
+            cols.append(names.index(h.name))
+        elif h.name.endswith("_t1") and h.name[:-3] in names:
+            cols.append(names.index(h.name[:-3]))
+        elif h.name.endswith("_t2") and h.name[:-3] in names:
+            cols.append(None)
+        else:
+            return None
+    return cols
+
+
+def _from_whole_law(cur, saved: dict, n: int, cols: list[int | None], second: str):
+    """A slot-engine contact buffer from the first n rows of a whole-law one (pairs: second
+    key "j"; wall pairs: "w"), sorted by (i, second) as the slot engine's merge needs."""
+    cap = max(len(saved["i"]), len(cur.i))
+    order = np.lexsort((saved[second][:n], saved["i"][:n]))
+    out = {k: np.zeros((cap, *a.shape[1:]), a.dtype) for k, a in cur._asdict().items()}
+    out["i"][:n] = saved["i"][:n][order]
+    out[second][:n] = saved[second][:n][order]
+    out["act"][:n] = saved["act"][:n][order]
+    out["t0"][:n] = saved["t0"][:n][order]
+    if "sh" in out:
+        out["sh"][:n] = saved["sh"][:n][order]
+    hist = saved["hist"][:n][order]
+    for k, c in enumerate(cols):
+        if c is not None:
+            out["hist"][:n, k] = hist[:, c]
+    return cur._replace(**out)
 
 
 def _slot_buffer(cur, saved: dict, keep: tuple[str, ...]):

@@ -172,3 +172,37 @@ def test_start_from_a_whole_law_checkpoint_takes_particles_and_walls(tmp_path):
     assert not sim.adopted_contacts and sim.adopted_walls
     assert sim.time == 0.0
     np.testing.assert_array_equal(sim.state.P.pos, saved.state["pos"])
+
+
+def test_start_from_a_whole_law_luding_bed_keeps_its_contact_history(tmp_path):
+    """A cohesive bed settled on the whole-law engine continues on the slot engine with its
+    contacts' history (largest overlaps, shear forces): both engines go on alike to 1e-9."""
+    luding = {"grain": {"density": 2500.0, "friction": 0.3, "k1": 1e6, "k2": 2e6, "kc": 2e5,
+                        "ks": 1e6},
+              "steel": {"friction": 0.4, "k1": 1e6, "k2": 2e6, "kc": 2e5, "ks": 1e6}}
+    raw = bin_config(materials=luding, contact_model={"kind": "luding", "f0": 0.05},
+                     integration={"dt": 2e-5, "duration": 0.02}, diagnostics=[])
+    cfg = validate(raw)
+    assert cfg.contact is not None  # luding translates
+    run_experiment(cfg.as_written(), tmp_path / "fill.h5", echo=lambda *a: None,
+                   progress=False)
+    on = bin_config(materials=luding, contact_model={"kind": "luding", "f0": 0.05},
+                    integration={"dt": 2e-5, "duration": 0.004}, diagnostics=[],
+                    start_from={"checkpoint": str(tmp_path / "fill.checkpoint.h5"),
+                                "time": "continue"})
+    on.pop("generate")
+    cfg = validate(on)
+    saved = checkpoint.load(tmp_path / "fill.checkpoint.h5")
+    slots = SlotSimulation(cfg, start=saved)
+    legacy = Simulation(cfg, start=saved)
+    assert slots.adopted_contacts and slots.adopted_walls
+    n = int(slots.state.S.i[1])  # candidate pairs (I_NPAIRS)
+    n_active = int(np.count_nonzero(slots.state.pairs.act[:n]))
+    assert n_active > 20
+    assert n_active == int(np.count_nonzero(legacy.state.pairs["act"][:n]))
+    assert np.abs(slots.state.pairs.hist[:, 0]).max() > 0  # delta_max carried over
+    slots.run()
+    legacy.run()
+    a = legacy.in_config_order(legacy.state.vel)
+    b = slots.in_config_order(slots.state.P.vel)
+    assert np.abs(a - b).max() <= 1e-9 * np.abs(a).max()
