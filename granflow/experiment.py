@@ -12,13 +12,17 @@ import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numba
 import numpy as np
 
+from granflow import cost
 from granflow.config.expressions import ExpressionError, evaluate
 from granflow.config.loader import dump_yaml
+from granflow.engine import health
 from granflow.engine.layout import FIX_REMOVED
 from granflow.engine.simulation import STOP_SIGNALS, RunInterrupted, Simulation
 from granflow.engine.slot_simulation import SlotSimulation
+from granflow.interrupt import StartInterrupted, compile_interruptibly
 from granflow.io import checkpoint, output_guard, plain
 from granflow.io.hdf5 import RunWriter
 
@@ -213,7 +217,8 @@ def build_simulation(cfg, registry=None, restore=None) -> Simulation:
 
 
 def run_experiment(cfg, out_path: str | Path | None = None, echo=print,
-                   progress: bool = True, resume=None, overwrite: bool = True) -> RunResult:
+                   progress: bool = True, resume=None, overwrite: bool = True,
+                   confirm=None) -> RunResult:
     """Run (or, with ``resume`` = a loaded checkpoint of this config, continue) one experiment.
 
     With an output file, the complete state is checkpointed beside it (<stem>.checkpoint.h5) a
@@ -224,7 +229,8 @@ def run_experiment(cfg, out_path: str | Path | None = None, echo=print,
 
     Before anything is built or compiled, the output path is checked (``overwrite=False``: an
     existing output is refused; a file that is not a granflow output is never written over)
-    and locked against a second run (docs/reliability.md)."""
+    and locked against a second run (docs/reliability.md). ``confirm(estimate)``
+    (``granflow.cost.confirmation``) is asked about a large run's cost before any work."""
     lock = None
     if out_path:
         out_path = Path(out_path)
@@ -238,7 +244,7 @@ def run_experiment(cfg, out_path: str | Path | None = None, echo=print,
         elif out_path:
             output_guard.check_resume_output(out_path, resume.path)
             _same_run(resume, out_path, resume.path)
-        return _run(cfg, out_path, echo, progress, resume)
+        return _run(cfg, out_path, echo, progress, resume, confirm)
     finally:
         if lock is not None:
             lock.release()
@@ -259,6 +265,8 @@ def _measured(sim) -> dict[str, float]:
     measured["run.removed"] = float(((st.fix & FIX_REMOVED) != 0).sum())
     for d in sim.diagnostics:
         measured.update(d.measured())
+    if "energy.balance_error_relative" in measured:  # flagged above health.DRIFT_WARN
+        measured["run.energy_drift_flagged"] = float(health.drift_warning(measured) is not None)
     return measured
 
 
@@ -274,8 +282,17 @@ def _flush_partial(writer, sim) -> None:
     writer.f.flush()
 
 
-def _run(cfg, out_path, echo, progress, resume) -> RunResult:
-    sim = build_simulation(cfg, restore=resume)
+def _run(cfg, out_path, echo, progress, resume, confirm=None) -> RunResult:
+    plan = cost.planned(cfg, cfg.threads or numba.config.NUMBA_NUM_THREADS)
+    confirmed = False
+    if plan is not None and resume is None:  # a packed bed: said (and asked) before packing
+        echo(f"  {plan.line()}")
+        confirmed = bool(confirm and confirm(plan))
+        echo(f"  packing {plan.generate} spheres ...")
+    try:
+        sim = build_simulation(cfg, restore=resume)
+    except KeyboardInterrupt:
+        raise StartInterrupted("generating the particles") from None
     st = sim.state
     echo(f"granflow run: {cfg.title or 'untitled'}" + (f" (resumed at step {sim.step}, "
                                                        f"t = {sim.time:.6g} s)" if resume else ""))
@@ -295,6 +312,8 @@ def _run(cfg, out_path, echo, progress, resume) -> RunResult:
     echo(f"  dt {sim.dt:.4g} s ({how}; {crit} = {t_crit:.4g} s), "
          f"{sim.n_steps} steps = {sim.n_steps * sim.dt:.5g} s")
     lines, warnings = slot_table(sim) if slots else contact_table(sim)
+    unstable = health.check_timestep(sim)  # a dt above the stability limit, unless forced
+    warnings += [unstable] if unstable else []
     echo("  resolved contact parameters (worst case: lightest particles):")
     for line in lines + warnings:
         echo(line)
@@ -304,8 +323,13 @@ def _run(cfg, out_path, echo, progress, resume) -> RunResult:
                 plain.encode(d.save_state())
             except TypeError as exc:
                 raise ValueError(f"diagnostic '{d.name}': {exc}") from None
+    estimate = cost.of_simulation(sim)
+    echo(f"  {estimate.line()}")
+    if confirm is not None and resume is None and not confirmed:
+        confirm(estimate)
     t0 = time.perf_counter()
-    sim.compile()
+    echo("  compiling the kernel (or loading it from the cache) ...")
+    compile_interruptibly(sim)
     echo(f"  kernel {'loaded from cache' if sim.compile_cached else 'compiled'} in "
          f"{time.perf_counter() - t0:.2f} s"
          + ("" if sim.compile_cached else " (cached for next time)"))
@@ -340,7 +364,8 @@ def _run(cfg, out_path, echo, progress, resume) -> RunResult:
     try:
         sim.run(progress=bar, progress_every=cfg.output.progress_every,
                 checkpoint=save_checkpoint if ckpt_path else None,
-                checkpoint_every=cfg.output.checkpoint_every)
+                checkpoint_every=cfg.output.checkpoint_every,
+                monitor=health.HealthMonitor(sim))
     except RunInterrupted as exc:
         interrupted = exc
     except BaseException as exc:  # a failing diagnostic, a full disk, a second Ctrl-C, ...
@@ -398,6 +423,9 @@ def _run(cfg, out_path, echo, progress, resume) -> RunResult:
     for d in sim.diagnostics:
         for line in d.report():
             echo("  " + line)
+    drift = health.drift_warning(measured)
+    if drift:
+        echo(f"  {drift}")
     result = RunResult(sim, measured, evaluate_checks(sim, measured))
     if result.checks:
         echo("  checks (measured vs expected):")

@@ -36,6 +36,9 @@ def add_parser(sub) -> None:
                    help="replace an existing output file and its checkpoint (never a file "
                    "that is not a granflow output)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("-y", "--yes", action="store_true",
+                   help="run a large run (estimated above an hour or half the memory) without "
+                   "asking; needed off a terminal")
     p.add_argument("--threads", type=int, help="kernel threads (default: config, else all cores)")
     p.set_defaults(func=main)
 
@@ -46,6 +49,8 @@ def _error(msg: str, code: int) -> int:
 
 
 def main(args) -> int:
+    from granflow.cost import confirmation
+    from granflow.engine.health import RunUnstable
     from granflow.engine.simulation import RunInterrupted
     from granflow.experiment import resume_experiment, run_experiment
     from granflow.io.checkpoint import CheckpointError
@@ -71,16 +76,18 @@ def main(args) -> int:
                 overrides.append(f"threads={args.threads}")
             cfg = load_config(args.config, overrides)
             result = run_experiment(cfg, args.output or cfg.output.path,
-                                    progress=not args.no_progress, overwrite=args.overwrite)
+                                    progress=not args.no_progress, overwrite=args.overwrite,
+                                    confirm=confirmation(args.yes))
     except RunInterrupted as exc:
-        return EXIT_SIGNAL_BASE + exc.signum
+        return _interrupted(exc)
     except KeyboardInterrupt:
         print("\ninterrupted: the output written so far is kept", file=sys.stderr)
         return EXIT_SIGNAL_BASE + 2
     except Exception as exc:
         during = getattr(exc, "granflow_run_step", None)
         if during is not None:
-            if not isinstance(exc, DiagnosticError | OSError | ValueError | TypeError):
+            if not isinstance(exc, DiagnosticError | OSError | ValueError | TypeError
+                              | RunUnstable):
                 raise  # an engine bug: the top-level guard shows it with a report request
             step, t = during
             return _error(f"the run stopped at step {step} (t = {t:.6g} s): {_text(exc)}",
@@ -97,3 +104,21 @@ def _text(exc: BaseException) -> str:
     if isinstance(exc, OSError) and exc.filename and str(exc.filename) not in str(exc):
         return f"{exc.filename}: {exc.strerror or exc}"
     return str(exc)
+
+
+def _interrupted(exc) -> int:
+    """Exit code 128 + N for a run stopped by signal N. Stopped before the first step
+    (``granflow.interrupt.StartInterrupted``): say so; with a compilation still running in
+    its helper thread, leave at once (nothing is written yet, no cleanup is pending)."""
+    import os
+
+    from granflow.interrupt import StartInterrupted
+
+    code = EXIT_SIGNAL_BASE + exc.signum
+    if isinstance(exc, StartInterrupted):
+        print(f"\n{exc}", file=sys.stderr)
+        if exc.abandoned_thread:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(code)
+    return code

@@ -99,7 +99,17 @@ def read_yaml(path: str | Path, _seen: tuple[Path, ...] = ()) -> dict:
     path = Path(path)
     if not path.exists():
         raise ConfigError([f"no such config file: {path}"], str(path))
-    text = path.read_text()
+    # named in the message itself: a caller may report the error under the top file's name
+    name = f"{path} (extends: of {_seen[-1].name})" if _seen else str(path)
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError([f"{name}: not UTF-8 text (byte {exc.start}: "
+                           f"0x{exc.object[exc.start]:02x}); save it as UTF-8"],
+                          str(path)) from None
+    except OSError as exc:  # a directory, no permission
+        raise ConfigError([f"{name}: cannot be read ({exc.strerror or exc})"],
+                          str(path)) from None
     try:
         data = parse_yaml(text)
     except yaml.YAMLError as exc:

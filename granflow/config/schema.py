@@ -210,6 +210,8 @@ class Integration(Strict):
     duration: FiniteFloat | None = Field(None, gt=0, description="simulated time (s)")
     steps: Integer | None = Field(None, gt=0, description="number of steps (instead of duration)")
     skin: FiniteFloat | None = Field(None, gt=0, description="Verlet skin (m); default 0.2 * r_min")
+    allow_unstable_dt: bool = Field(False, description="run a fixed dt above the stability "
+                                    "limit instead of refusing it (docs/reliability.md)")
 
     @field_validator("dt")
     @classmethod

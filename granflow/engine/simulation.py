@@ -515,14 +515,18 @@ class Simulation:
     def run(self, progress: Callable[[Simulation], None] | None = None,
             progress_every: float = 1.0,
             checkpoint: Callable[[Simulation], None] | None = None,
-            checkpoint_every: float | None = None) -> None:
+            checkpoint_every: float | None = None, monitor=None) -> None:
         """Run to the configured end (or until a diagnostic requests a stop), sampling
         diagnostics at their intervals. ``checkpoint(sim)`` is called a first time after
         ``min(checkpoint_every, FIRST_CHECKPOINT_AFTER)`` wall-clock seconds, then every
         ``checkpoint_every`` s, and on Ctrl-C, SIGTERM or SIGHUP, which then raise
-        RunInterrupted; a second such signal interrupts at once (KeyboardInterrupt)."""
+        RunInterrupted; a second such signal interrupts at once (KeyboardInterrupt).
+        ``monitor`` (a ``granflow.engine.health.HealthMonitor``) checks the state before the
+        first step and after every chunk, and explains an engine error by a blow-up."""
         self.compile()
         self.start_diagnostics()
+        if monitor:
+            monitor.check(before_run=self.step == 0)
         interrupted: list[int] = []
 
         def on_signal(signum, frame):
@@ -541,8 +545,16 @@ class Simulation:
                 pending = [n for n in self.next_sample if n is not None]
                 stop = min([self.n_steps, self.step + chunk, *pending])
                 t0 = time.perf_counter()
-                self.advance(stop - self.step)
+                try:
+                    self.advance(stop - self.step)
+                except Exception as exc:  # e.g. contacts vanished: the state blew up?
+                    found = monitor.diagnose(exc) if monitor else None
+                    if found is None:
+                        raise
+                    raise found from exc
                 elapsed = time.perf_counter() - t0
+                if monitor:
+                    monitor.check()
                 # chunks of ~0.2 s keep progress and Ctrl-C responsive without Python overhead;
                 # the chunking never changes the results (re-sorts happen at rebuilds)
                 if elapsed < 0.1:

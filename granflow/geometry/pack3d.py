@@ -92,15 +92,20 @@ def _sample(region, rng, r):
     return np.array([region.base[0] + x, region.base[1] + y, z])
 
 
+def planned_count(spec: PackSpec) -> int:
+    """The number of spheres ``pack(spec)`` places (cheap: nothing is placed): ``count``, or
+    the solid fraction's worth of the region's volume at the radius distribution's mean r^3."""
+    if spec.count is not None:
+        return spec.count
+    mean_r3 = np.mean(spec.radius.draw(np.random.default_rng(spec.seed + 1), 20000) ** 3)
+    return int(spec.solid_fraction * spec.region.volume() / (4.0 / 3.0 * math.pi * mean_r3))
+
+
 def pack(spec: PackSpec) -> PackResult:
     """Place the spheres; GenerationError if one cannot be placed in max_attempts."""
     rng = np.random.default_rng(spec.seed)
     volume = spec.region.volume()
-    if spec.count is None:
-        mean_r3 = np.mean(spec.radius.draw(np.random.default_rng(spec.seed + 1), 20000) ** 3)
-        count = int(spec.solid_fraction * volume / (4.0 / 3.0 * math.pi * mean_r3))
-    else:
-        count = spec.count
+    count = planned_count(spec)
     radii = np.sort(spec.radius.draw(rng, count))[::-1]
     r_max = float(radii[0])
     if isinstance(spec.region, BoxRegion):

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import errno
 import os
+import tempfile
 from pathlib import Path
 
 import h5py
@@ -49,6 +50,13 @@ def _check_folder_writable(path: Path) -> None:
     if not os.access(folder, os.W_OK | os.X_OK):
         raise OutputError(f"output {path}: folder '{folder}' is not writable (permissions); "
                           "choose another -o")
+    try:  # permissions do not bind root, nor tell of a read-only or special file system
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=".granflow-probe-")
+    except OSError as exc:
+        raise OutputError(f"output {path}: folder '{folder}' is not writable "
+                          f"({exc.strerror or exc}); choose another -o") from None
+    os.close(fd)
+    os.unlink(probe)
 
 
 def check_path(path: str | Path) -> None:

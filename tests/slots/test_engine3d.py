@@ -80,6 +80,12 @@ def test_hooke_viscous_head_on_matches_damped_oscillator():
 
 
 def _bed(n_side=4, friction=0.5, seed=3, steps=4000, extra=None):
+    return validate(bed_raw(n_side, friction, seed, steps, extra))
+
+
+def bed_raw(n_side=4, friction=0.5, seed=3, steps=4000, extra=None) -> dict:
+    """3 layers of n_side^2 spheres (radii 8-10.5 mm, random velocities) dropped on a floor in
+    an x-y periodic box: Hooke + linear_history, energy accounting (a config dict)."""
     rng = np.random.default_rng(seed)
     particles = []
     box = 0.1
@@ -105,7 +111,7 @@ def _bed(n_side=4, friction=0.5, seed=3, steps=4000, extra=None):
     }
     if extra:
         raw.update(extra)
-    return validate(raw)
+    return raw
 
 
 def test_energy_balance_closes_in_undamped_3d_bed():
