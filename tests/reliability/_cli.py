@@ -25,12 +25,14 @@ def env(**extra) -> dict:
 
 
 def granflow(*args, timeout=300, **extra_env) -> subprocess.CompletedProcess:
+    """Run to the end, off a terminal (stdin is empty, as in a batch job)."""
     return subprocess.run(granflow_cmd(*args), cwd=ROOT, env=env(**extra_env),
-                          capture_output=True, text=True, timeout=timeout)
+                          capture_output=True, text=True, timeout=timeout,
+                          stdin=subprocess.DEVNULL)
 
 
-def start(*args, **extra_env) -> subprocess.Popen:
-    return subprocess.Popen(granflow_cmd(*args), cwd=ROOT, env=env(**extra_env),
+def start(*args, stdin=subprocess.DEVNULL, **extra_env) -> subprocess.Popen:
+    return subprocess.Popen(granflow_cmd(*args), cwd=ROOT, env=env(**extra_env), stdin=stdin,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import shutil
+from pathlib import Path
 
 import h5py
 import pytest
@@ -55,6 +56,11 @@ def test_config_not_utf8(tmp_path):
     bad.write_bytes("title: caf\xe9\n".encode("latin-1"))
     assert_ended(granflow("run", bad), 2, "latin1.yaml", "UTF-8")
     assert_ended(granflow("validate", bad), 2, "latin1.yaml", "UTF-8")
+    top = tmp_path / "top.yaml"  # reached through extends: the message names that file too
+    top.write_text("extends: latin1.yaml\n")
+    for command in ("run", "validate"):
+        assert_ended(granflow(command, top), 2, "latin1.yaml (extends: of top.yaml)",
+                     "not UTF-8", "byte 10")
 
 
 def test_set_value_is_broken_yaml(cfg):
@@ -74,19 +80,28 @@ def test_infinite_duration(tmp_path):
     assert_ended(granflow("run", write_config(tmp_path / "inf.yaml", raw)), 2, "duration")
 
 
+def _refused_before_building(cfg, folder: Path) -> None:
+    r = granflow("run", cfg, "-o", folder / "granflow-test" / "run.h5")
+    assert_ended(r, 2, str(folder), "not writable")
+    assert "kernel" not in r.stdout  # refused before anything was built or compiled
+
+
 def test_output_in_an_unwritable_folder(cfg, tmp_path):
+    """A folder without write permission; as root, whom permission bits do not bind, a folder
+    no one can create files in (Linux's /proc): the output folder is probed by creating a
+    file in it, not judged by its permission bits."""
     if getattr(os, "geteuid", lambda: 1)() == 0:
-        pytest.skip("root writes anywhere")
+        if not os.path.isdir("/proc/self"):
+            pytest.skip("root writes anywhere, and there is no /proc")
+        _refused_before_building(cfg, Path("/proc"))
+        return
     locked = tmp_path / "locked"
     locked.mkdir()
     locked.chmod(0o500)
     try:
-        r = granflow("run", cfg, "-o", locked / "run.h5")
+        _refused_before_building(cfg, locked)
     finally:
         locked.chmod(0o700)
-    err = assert_ended(r, 2, str(locked), "not writable")
-    assert "kernel" not in r.stdout  # refused before anything was built or compiled
-    assert err
 
 
 def test_output_below_a_file(cfg, tmp_path):
