@@ -11,13 +11,15 @@
   their index in the config) and the likely cause.
 - :func:`drift_warning` flags an energy balance drift above ``DRIFT_WARN`` in the summary.
 
-Every check is a few vectorised numpy passes over the particle and pair arrays (about one
-pass over the state per chunk; chunks last about 0.2 s, so the cost is a small fraction of a
-per cent: ``benchmarks/health_cost.py``).
+Every check is a few vectorised numpy passes over the particle and pair arrays: about half a
+step of the cycle at 10k spheres (``benchmarks/health_cost.py``). Chunks last about 0.2 s but
+end at every diagnostic sample; a check is skipped while it would take more than ``SHARE`` (2 %)
+of the wall time since the previous one, so a blow-up is found within a few chunks.
 """
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -27,10 +29,12 @@ import numpy as np
 # three steps per contact: beyond it a contact is not resolved at all.
 UNSTABLE_OVER_HINT = 10.0
 MAX_OVERLAP = 0.5          # overlap / smaller radius beyond which a contact is a blow-up
+START_OVERLAP_GROWTH = 1.25  # a run that starts overlapping may not overlap deeper than this
 MAX_STEP_FRACTION = 0.5    # |v| dt / radius beyond which a particle outruns its contacts
 ENERGY_GROWTH = 1.0        # energy created (balance growth) / largest energy term: a blow-up
 DRIFT_WARN = 0.03          # balance drift / largest energy term flagged in the summary
 SHOWN = 5                  # particles named in a message
+SHARE = 0.02               # the checks' largest share of a run's wall time
 
 
 class UnstableTimestep(ValueError):
@@ -134,14 +138,33 @@ class HealthMonitor:
         self.scale = 0.0
         self.checks = 0
         self.last_step: int | None = None
+        self.t_last = -math.inf  # wall time (s) of the last check, and its cost (s)
+        self.cost = 0.0
+        self.overlap_limit: float | None = None
+        cfg = sim.cfg
+        self.may_start_overlapping = (getattr(cfg, "generate", None) is not None
+                                      or cfg.start_from is not None or sim.step > 0)
         named = sorted(set(_third_party(sim)))
         self.plugins = (f" (plugins from outside granflow in this run: {'; '.join(named)})"
                         if named else "")
 
-    def check(self, before_run: bool = False) -> None:
+    def check(self, before_run: bool = False, force: bool = False) -> None:
         """Raise :class:`RunUnstable` when the state is not physical any more (``before_run``:
         the state the run starts from, before its first step; the pair list may not exist yet).
-        Found in the first chunk of a new run, particles placed overlapping are a likely cause."""
+        Found in the first chunk of a new run, particles placed overlapping are a likely cause.
+        Chunks end at every diagnostic sample, so they can be short: a check that would take
+        more than ``SHARE`` of the wall time since the previous one is left to a later chunk
+        (always made ``before_run`` and with ``force``, as at the end of the run)."""
+        now = time.perf_counter()
+        if not (before_run or force) and now - self.t_last < self.cost / SHARE:
+            return
+        try:
+            self._check(before_run)
+        finally:
+            self.t_last = time.perf_counter()
+            self.cost = self.t_last - now
+
+    def _check(self, before_run: bool) -> None:
         sim = self.sim
         st = sim.state
         live = (st.fix & 8) == 0  # FIX_REMOVED (both engines): fell into the sink
@@ -155,24 +178,7 @@ class HealthMonitor:
             self._fail("positions, velocities or spins are not finite (NaN or inf)", bad,
                        "a time step too large for the contact stiffness, or a plugin (a "
                        "sub-model, damping or driver) returning NaN or inf" + self.plugins)
-        i, j = _pairs(sim)
-        if len(i):
-            d = st.pos[j] - st.pos[i]
-            for a, length in _periodic(sim):
-                d[:, a] -= length * np.round(d[:, a] / length)
-            dist = np.sqrt(np.einsum("ij,ij->i", d, d))
-            ri, rj = st.rad[i], st.rad[j]
-            depth = (ri + rj - dist) / np.minimum(ri, rj)
-            deep = (depth > MAX_OVERLAP) & live[i] & live[j]
-            if deep.any():
-                worst = int(np.argmax(np.where(deep, depth, -np.inf)))
-                mask = np.zeros(len(st.pos), bool)
-                mask[i[deep]] = mask[j[deep]] = True
-                cause = (f"{placed}a time step too large for the contact stiffness, or a "
-                         "force or driver far larger than the contacts hold")
-                self._fail(f"overlap {depth[worst]:.3g} x the smaller radius (more than "
-                           f"{MAX_OVERLAP:g}) between particles {self._name(i[worst])} and "
-                           f"{self._name(j[worst])}", mask, cause)
+        self._check_overlaps(live, placed)
         speed = np.sqrt(np.einsum("ij,ij->i", st.vel, st.vel))
         fast = (speed * sim.dt > MAX_STEP_FRACTION * st.rad) & live
         if fast.any():
@@ -184,6 +190,36 @@ class HealthMonitor:
                        "a plugin returning a huge force")
         if self.energy and not before_run:
             self._check_energy()
+
+    def _check_overlaps(self, live: np.ndarray, placed: str) -> None:
+        """Contacts deeper than the overlap limit: ``MAX_OVERLAP``, or for a run that may
+        start overlapping (a 2D bed generated by radius expansion, a run continued from a
+        checkpoint) ``START_OVERLAP_GROWTH`` x its deepest overlap at the first check."""
+        sim = self.sim
+        st = sim.state
+        i, j = _pairs(sim)
+        if not len(i):
+            return
+        d = st.pos[j] - st.pos[i]
+        for a, length in _periodic(sim):
+            d[:, a] -= length * np.round(d[:, a] / length)
+        dist = np.sqrt(np.einsum("ij,ij->i", d, d))
+        ri, rj = st.rad[i], st.rad[j]
+        depth = np.where(live[i] & live[j], (ri + rj - dist) / np.minimum(ri, rj), -np.inf)
+        if self.overlap_limit is None:  # the first check with a pair list
+            start = float(depth.max())
+            self.overlap_limit = (max(MAX_OVERLAP, START_OVERLAP_GROWTH * start)
+                                  if self.may_start_overlapping else MAX_OVERLAP)
+        deep = depth > self.overlap_limit
+        if deep.any():
+            worst = int(np.argmax(depth))
+            mask = np.zeros(len(st.pos), bool)
+            mask[i[deep]] = mask[j[deep]] = True
+            self._fail(f"overlap {depth[worst]:.3g} x the smaller radius (more than "
+                       f"{self.overlap_limit:.3g}) between particles {self._name(i[worst])} "
+                       f"and {self._name(j[worst])}", mask,
+                       f"{placed}a time step too large for the contact stiffness, or a force "
+                       "or driver far larger than the contacts hold")
 
     def _check_energy(self) -> None:
         e = self.sim.energies()
@@ -219,7 +255,7 @@ class HealthMonitor:
         """After the engine raised (e.g. contacts vanished at a rebuild): the blow-up behind it,
         if the state shows one."""
         try:
-            self.check()
+            self.check(force=True)
         except RunUnstable as found:
             found.__cause__ = exc
             return found

@@ -583,6 +583,8 @@ class Simulation:
             for s, handler in previous.items():
                 signal.signal(s, handler)
         self.drain_events()
+        if monitor:
+            monitor.check(force=True)
 
     # -- read-outs ----------------------------------------------------------------------------
     def energies(self) -> dict[str, float]:

@@ -145,12 +145,12 @@ def test_energy_created_from_nothing_is_reported(monkeypatch):
     monitor = health.HealthMonitor(sim)
     terms = {"kinetic": 1.0, "strain": 0.0, "gravity_work": 0.0, "balance": 1.0}
     monkeypatch.setattr(sim, "energies", lambda: dict(terms))
-    monitor.check()
+    monitor.check(force=True)
     terms.update(kinetic=1.5, balance=1.5)  # grew by half of the largest term: still allowed
-    monitor.check()
+    monitor.check(force=True)
     terms.update(kinetic=5.0, balance=5.0)
     with pytest.raises(health.RunUnstable, match="energy growth") as exc:
-        monitor.check()
+        monitor.check(force=True)
     ke = sim.state.mass * (sim.state.vel ** 2).sum(axis=1)
     assert int(sim.ids[np.argmax(ke)]) in exc.value.particles
 
@@ -171,3 +171,38 @@ def test_energy_drift_above_three_per_cent_is_flagged(rel, flagged):
     if flagged:
         assert "energy balance drift" in line
     assert health.drift_warning({}) is None  # no energy diagnostic: nothing to flag
+
+
+def _overlap(sim, depth: float) -> None:
+    """Particles 0 and 1 (config order) at ``depth`` x the smaller radius, in the pair list."""
+    st = sim.state
+    a, b = sim.slot(0), sim.slot(1)
+    r = st.rad[[a, b]]
+    st.pos[b] = st.pos[a] + [r.sum() - depth * r.min(), 0.0, 0.0]
+    st.pairs.i[0], st.pairs.j[0] = min(a, b), max(a, b)
+    st.sim_i[1] = 1  # one candidate pair
+
+
+def test_an_overlap_beyond_half_the_radius_stops_the_run():
+    sim = SlotSimulation(validate(_raw()))
+    monitor = health.HealthMonitor(sim)
+    _overlap(sim, 0.3)
+    monitor.check(force=True)
+    _overlap(sim, 0.6)
+    with pytest.raises(health.RunUnstable, match="overlap 0.6 x the smaller radius") as exc:
+        monitor.check(force=True)
+    assert exc.value.particles == [0, 1]
+
+
+def test_a_run_that_starts_overlapping_may_keep_but_not_deepen_its_overlaps():
+    """A checkpoint's (or a radius-expanded 2D bed's) starting overlaps are accepted."""
+    sim = SlotSimulation(validate(_raw()))
+    monitor = health.HealthMonitor(sim)
+    monitor.may_start_overlapping = True
+    _overlap(sim, 0.8)
+    monitor.check(force=True)
+    _overlap(sim, 0.95)  # below 1.25 x 0.8
+    monitor.check(force=True)
+    _overlap(sim, 1.05)
+    with pytest.raises(health.RunUnstable, match="more than 1"):
+        monitor.check(force=True)
