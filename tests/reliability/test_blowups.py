@@ -15,8 +15,11 @@ import pytest
 
 from granflow.config import validate
 from granflow.engine import health
+from granflow.engine.simulation import Simulation
 from granflow.engine.slot_simulation import SlotSimulation
+from tests.conftest import two_balls
 from tests.reliability._cli import assert_ended, granflow, write_config
+from tests.slots.test_engine2d_parity import as_slots
 from tests.slots.test_engine3d import bed_raw
 
 
@@ -173,18 +176,35 @@ def test_energy_drift_above_three_per_cent_is_flagged(rel, flagged):
     assert health.drift_warning({}) is None  # no energy diagnostic: nothing to flag
 
 
+def _built(engine: str):
+    """A built (not compiled) run: the 3D slot bed, the 2D two-ball case on slots, or on the
+    whole-law engine."""
+    if engine == "slots3d":
+        return SlotSimulation(validate(_raw()))
+    if engine == "slots2d":
+        return SlotSimulation(validate(as_slots(two_balls())))
+    return Simulation(validate(two_balls()))
+
+
+ENGINES = ("slots3d", "slots2d", "whole_law2d")
+
+
 def _overlap(sim, depth: float) -> None:
     """Particles 0 and 1 (config order) at ``depth`` x the smaller radius, in the pair list."""
     st = sim.state
     a, b = sim.slot(0), sim.slot(1)
     r = st.rad[[a, b]]
-    st.pos[b] = st.pos[a] + [r.sum() - depth * r.min(), 0.0, 0.0]
-    st.pairs.i[0], st.pairs.j[0] = min(a, b), max(a, b)
+    st.pos[b] = st.pos[a]
+    st.pos[b, 0] += r.sum() - depth * r.min()
+    pairs = st.pairs
+    i, j = (pairs["i"], pairs["j"]) if isinstance(pairs, dict) else (pairs.i, pairs.j)
+    i[0], j[0] = min(a, b), max(a, b)
     st.sim_i[1] = 1  # one candidate pair
 
 
-def test_an_overlap_beyond_half_the_radius_stops_the_run():
-    sim = SlotSimulation(validate(_raw()))
+@pytest.mark.parametrize("engine", ENGINES)
+def test_an_overlap_beyond_half_the_radius_stops_the_run(engine):
+    sim = _built(engine)
     monitor = health.HealthMonitor(sim)
     _overlap(sim, 0.3)
     monitor.check(force=True)
@@ -194,9 +214,24 @@ def test_an_overlap_beyond_half_the_radius_stops_the_run():
     assert exc.value.particles == [0, 1]
 
 
+@pytest.mark.parametrize("engine", ENGINES)
+def test_nan_and_runaway_speeds_are_found_in_2d_and_3d(engine):
+    sim = _built(engine)
+    st = sim.state
+    monitor = health.HealthMonitor(sim)
+    monitor.check(force=True)
+    st.vel[sim.slot(1), 0] = 0.6 * st.rad[sim.slot(1)] / sim.dt
+    with pytest.raises(health.RunUnstable, match="runaway speed: particle 1 ") as exc:
+        monitor.check(force=True)
+    assert exc.value.particles == [1]
+    st.omg[sim.slot(0)] = np.nan
+    with pytest.raises(health.RunUnstable, match="not finite.*particle\\(s\\) 0 "):
+        monitor.check(force=True)
+
+
 def test_a_run_that_starts_overlapping_may_keep_but_not_deepen_its_overlaps():
     """A checkpoint's (or a radius-expanded 2D bed's) starting overlaps are accepted."""
-    sim = SlotSimulation(validate(_raw()))
+    sim = _built("slots3d")
     monitor = health.HealthMonitor(sim)
     monitor.may_start_overlapping = True
     _overlap(sim, 0.8)
