@@ -23,6 +23,8 @@ import time
 
 import numpy as np
 
+from granflow.engine.constants import FIX_REMOVED
+
 # The slot engine's hints are accurate steps (t_c / 20 for Hooke, Hertz and linear_history,
 # 1/50 of the stiffest branch's period for hysteretic and Luding). One linear contact goes
 # unstable (leapfrog) at 2 sqrt(m_eff / k), 12.7 x a t_c / 20 hint; ten hints is t_c / 2, about
@@ -106,8 +108,7 @@ def _periodic(sim) -> list[tuple[int, float]]:
     if _slots(sim):
         from granflow.engine import constants as K
 
-        return [(a, f[K.F_PLO + 3 + a] - f[K.F_PLO + a]) for a in range(3)
-                if iv[K.I_PER + a]]
+        return [(a, f[K.F_PHI + a] - f[K.F_PLO + a]) for a in range(3) if iv[K.I_PER + a]]
     from granflow.engine import layout as L
 
     axes = ((L.I_PER_X, L.F_PX_LO, L.F_PX_HI), (L.I_PER_Y, L.F_PY_LO, L.F_PY_HI))
@@ -115,7 +116,7 @@ def _periodic(sim) -> list[tuple[int, float]]:
 
 
 def _third_party(sim):
-    """'kind name (origin)' of each plugin class the run uses that granflow does not ship."""
+    """'name from origin' of each plugin class the run uses that granflow does not ship."""
     classes = list(getattr(sim, "submodels", {}).values())
     classes += [c for c, _ in getattr(sim, "particle_dampings", ())]
     classes += [c for c, _ in getattr(sim, "dashpots", ())]
@@ -167,7 +168,7 @@ class HealthMonitor:
     def _check(self, before_run: bool) -> None:
         sim = self.sim
         st = sim.state
-        live = (st.fix & 8) == 0  # FIX_REMOVED (both engines): fell into the sink
+        live = (st.fix & FIX_REMOVED) == 0  # fell into the sink (the same bit in both engines)
         self.checks += 1
         early, self.last_step = self.last_step == 0, sim.step
         placed = ("particles placed overlapping (check the positions and radii), or "
