@@ -5,8 +5,9 @@ The run-time estimate is particles x steps x a cost per particle-step measured o
 benchmark beds (docs/performance.md: about 60 ns in 2D and 160 ns in 3D on one thread of a
 2-core machine, two threads about 1.5 x faster). It is a rough figure: a denser bed, more
 contacts per particle or a costlier sub-model takes longer; the progress line's ETA, measured
-as the run goes, is the precise one. Memory: the engine state per particle from the same page
-(720 bytes per disk, 2.5 kB per sphere), plus the particle packing's own arrays.
+as the run goes, is the precise one. Packing spheres (``pack:``, pure Python) adds about
+0.2 ms per sphere. Memory: the engine state per particle from the same page (720 bytes per
+disk, 2.5 kB per sphere).
 
 A run estimated above ``ASK_SECONDS`` of wall time or above ``ASK_MEMORY_FRACTION`` of the
 machine's memory asks for confirmation on a terminal, or needs ``--yes`` (off a terminal it is
