@@ -29,9 +29,10 @@ def granflow_wall_drivers():
     from granflow_plugins.walls.constant import ConstantVelocity
     from granflow_plugins.walls.pulsed import Pulsed
     from granflow_plugins.walls.servo import Servo
+    from granflow_plugins.walls.shear_lid import ShearLid
     from granflow_plugins.walls.sinusoidal import Sinusoidal
 
-    return [Sinusoidal, Pulsed, ConstantVelocity, Servo]
+    return [Sinusoidal, Pulsed, ConstantVelocity, Servo, ShearLid]
 
 
 @hookimpl
@@ -42,13 +43,14 @@ def granflow_diagnostics():
     from granflow_plugins.diagnostics.pictures import Pictures
     from granflow_plugins.diagnostics.porosity import Porosity
     from granflow_plugins.diagnostics.python_hook import PythonHook
+    from granflow_plugins.diagnostics.shear_cell import ShearCell
     from granflow_plugins.diagnostics.snapshots import Snapshots
     from granflow_plugins.diagnostics.timeseries import TimeSeries
     from granflow_plugins.diagnostics.unbalanced import UnbalancedForce
     from granflow_plugins.diagnostics.wall_forces import WallForces
 
     return [EnergyBalance, CollisionRecorder, TimeSeries, Snapshots, PythonHook, Flow,
-            WallForces, Porosity, UnbalancedForce, Pictures]
+            WallForces, Porosity, UnbalancedForce, Pictures, ShearCell]
 
 
 @hookimpl
