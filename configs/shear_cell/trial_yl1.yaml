@@ -20,9 +20,9 @@
 #   coh0: 0.0
 #   phi_f: None
 #   friction: 0.5
-#   wall_friction: 1.5
+#   wall_friction: 2.0
 #   mu_r: 0.1
-#   beta_n: 0.2
+#   beta_n: 0.1
 #   inertial_number: 0.005
 #   consolidation_time: 150.0
 #   preshear_strain: 0.6
@@ -30,7 +30,7 @@
 #   shear_strain: 0.25
 #   max_speed: 0.03
 #   approach_speed: 0.1
-#   gain_factor: 0.02
+#   gain_factor: 0.15
 #   dt_factor: 0.12
 #   seed: 1
 #   samples: 1500
@@ -51,10 +51,10 @@ domain:
   periodic_y: [0.0, 0.006]
 materials:
   powder: {density: 2714.0, friction: 0.5, k1: 2650.0, k2: 13250.0, kc: 2650.0, kt: 1325.0}
-  wall: {density: 2714.0, friction: 4.5, k1: 2650.0, k2: 13250.0, kc: 2650.0, kt: 1325.0}
+  wall: {density: 2714.0, friction: 8.0, k1: 2650.0, k2: 13250.0, kc: 2650.0, kt: 1325.0}
 contact:
   normal: {kind: luding}
-  damping: {kind: viscous, beta_n: 0.2, beta_t: 0.0}
+  damping: {kind: viscous, beta_n: 0.1, beta_t: 0.0}
   tangential: {kind: linear_history}
   friction_rule: geometric
   rolling: {kind: epsd, mu_r: 0.1}
@@ -84,8 +84,8 @@ wall_drivers:
   area: 3.6e-05
   direction: [0.0, 0.0, -1.0]
   shear_direction: [1.0, 0.0, 0.0]
-  gain: 3.39493601e-06
-  shear_gain: 3.05544241e-05
+  gain: 2.54620201e-05
+  shear_gain: 0.000229158181
   max_speed: 0.0296441683
   approach_speed: 0.1
   frequency: 50.0

@@ -82,9 +82,9 @@ class ShearCellSpec:
     coh0: float = 0.0
     phi_f: float | None = None
     friction: float = 0.5
-    wall_friction: float = 1.5  # ball-wall contacts (the walls' roughness, see the docstring)
+    wall_friction: float = 2.0  # ball-wall contacts (the walls' roughness, see the docstring)
     mu_r: float = 0.1
-    beta_n: float = 0.2
+    beta_n: float = 0.1
     # procedure
     inertial_number: float = 5e-3
     consolidation_time: float = 150.0  # in t_sigma = d sqrt(rho / sigma_pre)
@@ -93,7 +93,7 @@ class ShearCellSpec:
     shear_strain: float = 0.25
     max_speed: float = 0.03  # in sqrt(sigma_pre / rho)
     approach_speed: float = 0.1  # m/s: the lid's speed down to the loose packing
-    gain_factor: float = 0.02  # servo gain = gain_factor d^2 / (k_contact dt)
+    gain_factor: float = 0.15  # servo gain = gain_factor d^2 / (k_contact dt)
     dt_factor: float = 0.12  # dt = dt_factor sqrt(m_min / k_contact)
     seed: int = 1
     samples: int = 1500  # shear_cell samples over the run
@@ -344,7 +344,7 @@ def shipped_specs() -> dict[str, ShearCellSpec]:
     small one for tests."""
     yl1 = ShearCellSpec(sigma_pre=THESIS_LOCI[1][0] * 1e3, sigma_shear=THESIS_LOCI[1][1][1] * 1e3)
     yl2 = replace(yl1, sigma_pre=THESIS_LOCI[2][0] * 1e3, sigma_shear=THESIS_LOCI[2][1][1] * 1e3)
-    small = replace(yl1, height=8.0, preshear_strain=0.3,
+    small = replace(yl1, height=8.0, preshear_strain=0.4,
                     shear_strain=0.1, unload_time=30.0, samples=600)
     return {"trial_yl1.yaml": yl1, "trial_yl2.yaml": yl2, "small.yaml": small}
 

@@ -310,9 +310,7 @@ def _warm(cfg, echo) -> None:
     import granflow
     from granflow.engine.codegen import cache_dir
 
-    kinds = sorted(_kinds(cfg.model_dump(mode="json")))
-    key = json.dumps([kinds, cfg.contact_model.rolling_friction > 0, granflow.__version__])
-    sig = hashlib.sha256(key.encode()).hexdigest()[:16]
+    sig = hashlib.sha256(warm_key(cfg, granflow.__version__).encode()).hexdigest()[:16]
     root = cache_dir()
     if sig in _WARM:
         return
@@ -333,6 +331,19 @@ def _warm(cfg, echo) -> None:
                      f" for the sweep's workers in {time.perf_counter() - t0:.2f} s")
                 marker.write_text(sim.selection.describe() + "\n")
     _WARM.add(sig)
+
+
+def warm_key(cfg, version: str) -> str:
+    """What decides a config's kernel, as text: its plugin kinds, and the engine's switches (the
+    whole-law engine's rolling resistance; the slot engine's dimension and contact options)."""
+    dump = cfg.model_dump(mode="json")
+    kinds = sorted(_kinds(dump))
+    if cfg.contact_model is not None:
+        switches: Any = cfg.contact_model.rolling_friction > 0
+    else:
+        switches = [cfg.dimension, {k: v for k, v in (dump.get("contact") or {}).items()
+                                    if isinstance(v, str)}]
+    return json.dumps([kinds, switches, version])
 
 
 def _kinds(node: Any) -> set[str]:

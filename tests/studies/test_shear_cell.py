@@ -152,3 +152,16 @@ def test_small_cell_holds_its_preshear_stress(tmp_path):
     path = shear_cell.trial_table(rows, tmp_path / "sim_yield_locus_0mms_YL1.csv")
     assert load_dataset(path).yield_loci[0].sigma_pre[0] == pytest.approx(
         m["shear_cell.sigma_pre"] / 1e3, rel=1e-5)
+
+
+def test_sweep_warm_key_of_a_slot_engine_config():
+    """granflow sweep compiles a config's kernel once per cache, keyed by what decides it; a
+    slot-engine config (contact:, no contact_model) used to fail there."""
+    from granflow.sweep.execute import warm_key
+
+    cfg = validate(read_yaml(SMALL), str(SMALL))
+    key = warm_key(cfg, "0")
+    assert "shear_lid" in key and "luding" in key and "geometric" in key
+    other = validate({**read_yaml(SMALL), "contact": {**read_yaml(SMALL)["contact"],
+                                                      "friction_rule": "min"}}, str(SMALL))
+    assert warm_key(other, "0") != key

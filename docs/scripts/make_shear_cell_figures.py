@@ -1,0 +1,133 @@
+"""Figures and tables of docs/studies/shear-cell.md from the simulated shear tester's runs.
+
+Run from the repository root after the locus sweeps (configs/sweeps/shear_cell_yl*.yaml):
+
+    granflow sweep configs/sweeps/shear_cell_yl1.yaml
+    python docs/scripts/make_shear_cell_figures.py [--runs runs/sweeps] [--loci 1 2]
+
+It writes, into docs/figures/shear_cell/: the simulated trial tables in the layout ``granflow
+shear`` reads (``sim_yield_locus_0mms_YL<n>.csv``), ``trial_history.png`` (tau, sigma and the
+lid's dilation against time for the first trial of the first locus), ``loci.png`` (the
+simulated yield loci next to the measured ones, thesis Tables A2/A3, both fitted by the same
+code) and ``results.md`` (sigma_c, sigma_1, ff_c, phi_e, phi_i, tau_c of both, and the
+simulated tau at each measured sigma against the thesis' mean).
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+from pathlib import Path
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from granflow.studies import shear, shear_cell  # noqa: E402
+from granflow.studies.shear_data import load_dataset, load_example  # noqa: E402
+
+OUT = Path(__file__).resolve().parents[1] / "figures" / "shear_cell"
+MEASURED = {1: "A2", 2: "A3"}
+
+
+def _runs(summary: Path) -> list[dict]:
+    with summary.open(newline="") as fh:
+        return [r for r in csv.DictReader(fh) if r.get("status") == "ok"]
+
+
+def trial_history(run_h5: Path, path: Path) -> None:
+    with h5py.File(run_h5) as f:
+        g = f["timeseries/shear_cell"]
+        t, sig, tau, z, stage = (g[k][:] for k in ("t", "sigma", "tau", "z", "stage"))
+    fig, (a, b) = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
+    a.plot(t, sig / 1e3, lw=0.8, label="sigma (normal)")
+    a.plot(t, tau / 1e3, lw=0.8, label="tau (shear)")
+    for k in np.flatnonzero(np.diff(stage)):
+        for ax in (a, b):
+            ax.axvline(t[k + 1], color="0.7", lw=0.6)
+    a.set_ylabel("stress on the lid (kPa)")
+    a.legend(loc="upper left", fontsize=8)
+    a.set_title("one trial: consolidation | pre-shear | unload | shear", fontsize=9)
+    b.plot(t, (z - z[stage >= 1][0]) * 1e3, lw=0.8, color="C2")
+    b.set_ylabel("lid rise since pre-shear (mm)")
+    b.set_xlabel("t (s)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def loci_figure(pairs, path: Path) -> None:
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for k, (yl, sim, meas) in enumerate(pairs):
+        for res, style, who in ((meas, "o", "measured"), (sim, "s", "simulated")):
+            d = res.data
+            c = f"C{2 * k + (who == 'simulated')}"
+            ax.plot(d.sigma, d.tau, style, color=c, mfc="none" if who == "measured" else c,
+                    label=f"YL{yl} {who} ({d.source})")
+            ax.plot(d.sigma_pre, d.tau_pre, "*", color=c, ms=9)
+            s = np.linspace(0.0, float(np.max(d.sigma_pre)), 50)
+            p = res.locus.parameters
+            ax.plot(s, p["tau_c"] + np.tan(p["phi_i"]) * s, "-", color=c, lw=0.8)
+    ax.set_xlabel("normal stress sigma (kPa)")
+    ax.set_ylabel("shear stress tau (kPa)")
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize=7)
+    ax.set_title("yield loci, v_peak 0 (stars: pre-shear points)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def results_table(pairs) -> str:
+    keys = ("sigma_c", "sigma_1", "ff_c", "phi_e", "phi_i", "tau_c")
+    lines = ["| locus | source | " + " | ".join(keys) + " |", "|" + "---|" * (len(keys) + 2)]
+    for yl, sim, meas in pairs:
+        for res in (meas, sim):
+            v = dict(res.values)
+            cells = [f"{np.degrees(v[k]):.1f} deg" if k.startswith("phi") else f"{v[k]:.3g}"
+                     for k in keys]
+            lines.append(f"| YL{yl} | {res.data.source} | " + " | ".join(cells) + " |")
+    lines += ["", "| locus | sigma (kPa) | tau measured, mean (kPa) | tau simulated, mean (kPa) "
+              "| difference |", "|---|---|---|---|---|"]
+    for yl, sim, meas in pairs:
+        for s in np.unique(np.round(sim.data.sigma, 1)):
+            sel_s = np.abs(sim.data.sigma - s) < 0.15
+            sel_m = np.abs(meas.data.sigma - s) < 0.15
+            if not sel_m.any():
+                continue
+            ts, tm = float(sim.data.tau[sel_s].mean()), float(meas.data.tau[sel_m].mean())
+            lines.append(f"| YL{yl} | {s:.2f} | {tm:.3f} | {ts:.3f} | {100 * (ts / tm - 1):+.0f} % |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--runs", default="runs/sweeps", help="folder of the locus sweeps")
+    ap.add_argument("--loci", type=int, nargs="+", default=[1])
+    a = ap.parse_args(argv)
+    OUT.mkdir(parents=True, exist_ok=True)
+    measured = {lc.source: lc for lc in load_example("thesis").yield_loci}
+    pairs = []
+    for yl in a.loci:
+        sweep = Path(a.runs) / f"shear_cell_yl{yl}"
+        table = shear_cell.table_from_sweep(sweep / "summary.csv",
+                                            OUT / f"sim_yield_locus_0mms_YL{yl}.csv", 0.0)
+        sim = shear.analyse(load_dataset(table)).loci[0]
+        meas_ds = load_example("thesis")
+        meas_ds.yield_loci = [measured[MEASURED[yl]]]
+        meas = shear.analyse(meas_ds).loci[0]
+        pairs.append((yl, sim, meas))
+        if yl == a.loci[0]:
+            first = _runs(sweep / "summary.csv")[0]
+            trial_history(sweep / first["output"], OUT / "trial_history.png")
+    loci_figure(pairs, OUT / "loci.png")
+    text = results_table(pairs)
+    (OUT / "results.md").write_text(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
