@@ -4,6 +4,7 @@ dimensionless numbers against a change of particle size, the trial table through
 ``granflow shear`` reader, and a small run on the 3D slot engine holding its pre-shear stress."""
 from __future__ import annotations
 
+import csv
 import math
 from dataclasses import replace
 from pathlib import Path
@@ -146,12 +147,17 @@ def test_small_cell_holds_its_preshear_stress(tmp_path):
     # and the sheared sample carries a shear stress, of the order of its normal stress
     assert 0.1 * target < m["shear_cell.tau_pre"] < 2.0 * target
     # the shear stage runs at its own (lower) normal stress
-    assert abs(m["shear_cell.sigma"] - m["shear_cell.sigma_target"]) < 0.1 * m["shear_cell.sigma_target"]
+    sigma_t = m["shear_cell.sigma_target"]
+    assert abs(m["shear_cell.sigma"] - sigma_t) < 0.1 * sigma_t
     assert 0.3 < m["shear_cell.porosity"] < 0.8
-    rows = [shear_cell.trial_row(m, v_peak=0.0)]
-    path = shear_cell.trial_table(rows, tmp_path / "sim_yield_locus_0mms_YL1.csv")
-    assert load_dataset(path).yield_loci[0].sigma_pre[0] == pytest.approx(
-        m["shear_cell.sigma_pre"] / 1e3, rel=1e-5)
+    # the trial's row of the yield-locus table (a locus needs two normal stresses, so the
+    # reader itself is exercised in test_trial_table_is_read_by_the_shear_analysis)
+    row = shear_cell.trial_row(m, v_peak=0.0)
+    path = shear_cell.trial_table([row], tmp_path / "sim_yield_locus_0mms_YL1.csv")
+    with path.open(newline="") as fh:
+        (back,) = list(csv.DictReader(fh))
+    assert float(back["sigma_pre_kPa"]) == pytest.approx(m["shear_cell.sigma_pre"] / 1e3, rel=1e-5)
+    assert float(back["tau_kPa"]) == pytest.approx(m["shear_cell.tau_peak"] / 1e3, rel=1e-5)
 
 
 def test_sweep_warm_key_of_a_slot_engine_config():
