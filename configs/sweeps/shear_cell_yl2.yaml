@@ -19,8 +19,10 @@ fixed:
   wall_drivers.0.v_peak: 0.0
   wall_drivers.1.v_peak: 0.0
 outputs: [shear_cell.sigma_pre, shear_cell.tau_pre, shear_cell.sigma, shear_cell.tau_peak,
-          shear_cell.tau_end, shear_cell.rho_b, shear_cell.porosity, run.steps]
+          shear_cell.tau_end, shear_cell.rho_b, shear_cell.porosity, shear_cell.slip_lid,
+          shear_cell.slip_base, run.steps]
 plot: {timeseries: shear_cell, column: tau, x: t}
 directory: runs/sweeps/shear_cell_yl2
+cache_dir: runs/sweeps/.cache_shear_cell   # one compile for all the shear-cell sweeps
 threads_per_worker: 1
 retries: 1

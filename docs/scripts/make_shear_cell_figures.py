@@ -25,7 +25,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from granflow.studies import shear, shear_cell  # noqa: E402
+from granflow.studies import shear, shear_calibration, shear_cell  # noqa: E402
 from granflow.studies.shear_data import load_dataset, load_example  # noqa: E402
 
 OUT = Path(__file__).resolve().parents[1] / "figures" / "shear_cell"
@@ -50,8 +50,9 @@ def trial_history(run_h5: Path, path: Path) -> None:
     a.set_ylabel("stress on the lid (kPa)")
     a.legend(loc="upper left", fontsize=8)
     a.set_title("one trial: consolidation | pre-shear | unload | shear", fontsize=9)
-    b.plot(t, (z - z[stage >= 1][0]) * 1e3, lw=0.8, color="C2")
-    b.set_ylabel("lid rise since pre-shear (mm)")
+    on = stage >= 1
+    b.plot(t[on], (z[on] - z[on][0]) * 1e3, lw=0.8, color="C2")
+    b.set_ylabel("lid rise since the start\nof pre-shear (mm)")
     b.set_xlabel("t (s)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -68,8 +69,8 @@ def loci_figure(pairs, path: Path) -> None:
                     label=f"YL{yl} {who} ({d.source})")
             ax.plot(d.sigma_pre, d.tau_pre, "*", color=c, ms=9)
             s = np.linspace(0.0, float(np.max(d.sigma_pre)), 50)
-            p = res.locus.parameters
-            ax.plot(s, p["tau_c"] + np.tan(p["phi_i"]) * s, "-", color=c, lw=0.8)
+            v = res.values
+            ax.plot(s, v["tau_c"] + np.tan(v["phi_i"]) * s, "-", color=c, lw=0.8)
     ax.set_xlabel("normal stress sigma (kPa)")
     ax.set_ylabel("shear stress tau (kPa)")
     ax.set_xlim(left=0)
@@ -81,7 +82,9 @@ def loci_figure(pairs, path: Path) -> None:
     plt.close(fig)
 
 
-def results_table(pairs) -> str:
+def results_table(pairs, targets: dict[int, list[float]]) -> str:
+    """The locus quantities of both, and tau per measured normal stress (``targets``: the
+    shear stage's target sigma of each simulated trial, Pa, in table order)."""
     keys = ("sigma_c", "sigma_1", "ff_c", "phi_e", "phi_i", "tau_c")
     lines = ["| locus | source | " + " | ".join(keys) + " |", "|" + "---|" * (len(keys) + 2)]
     for yl, sim, meas in pairs:
@@ -90,16 +93,22 @@ def results_table(pairs) -> str:
             cells = [f"{np.degrees(v[k]):.1f} deg" if k.startswith("phi") else f"{v[k]:.3g}"
                      for k in keys]
             lines.append(f"| YL{yl} | {res.data.source} | " + " | ".join(cells) + " |")
-    lines += ["", "| locus | sigma (kPa) | tau measured, mean (kPa) | tau simulated, mean (kPa) "
-              "| difference |", "|---|---|---|---|---|"]
+    lines += ["", "| locus | sigma measured (kPa) | tau measured, mean (kPa) | sigma simulated, "
+              "mean (kPa) | tau simulated, mean (kPa) | tau difference |",
+              "|---|---|---|---|---|---|"]
     for yl, sim, meas in pairs:
-        for s in np.unique(np.round(sim.data.sigma, 1)):
-            sel_s = np.abs(sim.data.sigma - s) < 0.15
-            sel_m = np.abs(meas.data.sigma - s) < 0.15
-            if not sel_m.any():
+        groups = shear_calibration._grouped(meas.data.sigma, meas.data.tau)
+        centres = np.array([g[0] for g in groups])
+        # each simulated trial belongs to the measured normal stress its servo aimed at
+        target = np.array(targets[yl]) / 1e3
+        owner = np.argmin(np.abs(target[:, None] - centres[None, :]), axis=1)
+        for k, (sm, tm) in enumerate(groups):
+            sel = owner == k
+            if not sel.any():
                 continue
-            ts, tm = float(sim.data.tau[sel_s].mean()), float(meas.data.tau[sel_m].mean())
-            lines.append(f"| YL{yl} | {s:.2f} | {tm:.3f} | {ts:.3f} | {100 * (ts / tm - 1):+.0f} % |")
+            ss, ts = float(sim.data.sigma[sel].mean()), float(sim.data.tau[sel].mean())
+            lines.append(f"| YL{yl} | {sm:.3f} | {tm:.3f} | {ss:.3f} | {ts:.3f} "
+                         f"| {100 * (ts / tm - 1):+.0f} % |")
     return "\n".join(lines) + "\n"
 
 
@@ -111,6 +120,7 @@ def main(argv=None) -> None:
     OUT.mkdir(parents=True, exist_ok=True)
     measured = {lc.source: lc for lc in load_example("thesis").yield_loci}
     pairs = []
+    targets = {}
     for yl in a.loci:
         sweep = Path(a.runs) / f"shear_cell_yl{yl}"
         table = shear_cell.table_from_sweep(sweep / "summary.csv",
@@ -120,11 +130,13 @@ def main(argv=None) -> None:
         meas_ds.yield_loci = [measured[MEASURED[yl]]]
         meas = shear.analyse(meas_ds).loci[0]
         pairs.append((yl, sim, meas))
+        targets[yl] = [float(r["wall_drivers.0.stages.3.stress"])
+                       for r in _runs(sweep / "summary.csv")]
         if yl == a.loci[0]:
             first = _runs(sweep / "summary.csv")[0]
             trial_history(sweep / first["output"], OUT / "trial_history.png")
     loci_figure(pairs, OUT / "loci.png")
-    text = results_table(pairs)
+    text = results_table(pairs, targets)
     (OUT / "results.md").write_text(text)
     print(text)
 
