@@ -25,7 +25,7 @@
 #   beta_n: 0.1
 #   inertial_number: 0.005
 #   consolidation_time: 150.0
-#   preshear_strain: 0.6
+#   preshear_strain: 2.0
 #   unload_time: 50.0
 #   shear_strain: 0.25
 #   max_speed: 0.03
@@ -94,8 +94,8 @@ wall_drivers:
   vibration_start: 0.151800515
   stages:
   - {until: 0.151800515, stress: 2650.0}
-  - {until: 0.273240926, stress: 2650.0, value: 0.0494069471}
-  - {until: 0.323841098, stress: 1810.0, mode: stress, value: 0.0}
+  - {until: 0.556601887, stress: 2650.0, value: 0.0494069471}
+  - {until: 0.607202058, stress: 1810.0, mode: stress, value: 0.0}
   - {stress: 1810.0, value: 0.0494069471}
 - kind: sinusoidal
   walls: [base]
@@ -103,6 +103,6 @@ wall_drivers:
   v_peak: 0.0
   direction: [0.0, 1.0, 0.0]
   start: 0.151800515
-integration: {dt: 8.89226753e-07, duration: 0.374441269}
+integration: {dt: 8.89226753e-07, duration: 0.65780223}
 diagnostics:
-- {kind: shear_cell, lid: lid, base: base, every: 0.000249627513, layer: 0.001}
+- {kind: shear_cell, lid: lid, base: base, every: 0.00043853482, layer: 0.001}
