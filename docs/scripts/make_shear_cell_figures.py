@@ -4,13 +4,15 @@ Run from the repository root after the locus sweeps (configs/sweeps/shear_cell_y
 
     granflow sweep configs/sweeps/shear_cell_yl1.yaml
     python docs/scripts/make_shear_cell_figures.py [--runs runs/sweeps] [--loci 1 2]
+        [--vibrated runs/sweeps/shear_cell_yl1_20mms 20]
 
 It writes, into docs/figures/shear_cell/: the simulated trial tables in the layout ``granflow
 shear`` reads (``sim_yield_locus_0mms_YL<n>.csv``), ``trial_history.png`` (tau, sigma and the
 lid's dilation against time for the first trial of the first locus), ``loci.png`` (the
 simulated yield loci next to the measured ones, thesis Tables A2/A3, both fitted by the same
 code) and ``results.md`` (sigma_c, sigma_1, ff_c, phi_e, phi_i, tau_c of both, and the
-simulated tau at each measured sigma against the thesis' mean).
+simulated tau at each measured sigma against the thesis' mean; with ``--vibrated``, the trials
+of a vibrated sweep next to the unvibrated ones of the same packing and load).
 """
 from __future__ import annotations
 
@@ -112,10 +114,32 @@ def results_table(pairs, targets: dict[int, list[float]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def paired_table(plain: Path, vibrated: Path, v_peak_mm_s: float) -> str:
+    """Trials of the same packing and load without and with vibration, side by side (kPa)."""
+    def key(r):
+        return r["pack.seed"], r["wall_drivers.0.stages.3.stress"]
+
+    base = {key(r): r for r in _runs(plain / "summary.csv")}
+    lines = [f"| seed | sigma target | tau_pre 0 | tau_pre {v_peak_mm_s:g} mm/s | tau_peak 0 | "
+             f"tau_peak {v_peak_mm_s:g} mm/s | sigma 0 | sigma {v_peak_mm_s:g} mm/s |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in _runs(vibrated / "summary.csv"):
+        b = base.get(key(r))
+        if b is None:
+            continue
+        cells = [float(x[f"shear_cell.{q}"]) / 1e3 for q in ("tau_pre", "tau_peak", "sigma")
+                 for x in (b, r)]
+        lines.append(f"| {r['pack.seed']} | {float(key(r)[1]) / 1e3:.3f} | "
+                     + " | ".join(f"{c:.3f}" for c in cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", default="runs/sweeps", help="folder of the locus sweeps")
     ap.add_argument("--loci", type=int, nargs="+", default=[1])
+    ap.add_argument("--vibrated", nargs=2, metavar=("SWEEP_DIR", "V_PEAK_MM_S"),
+                    help="a vibrated sweep of the first locus, compared trial by trial")
     a = ap.parse_args(argv)
     OUT.mkdir(parents=True, exist_ok=True)
     measured = {lc.source: lc for lc in load_example("thesis").yield_loci}
@@ -137,6 +161,9 @@ def main(argv=None) -> None:
             trial_history(sweep / first["output"], OUT / "trial_history.png")
     loci_figure(pairs, OUT / "loci.png")
     text = results_table(pairs, targets)
+    if a.vibrated:
+        text += "\n" + paired_table(Path(a.runs) / f"shear_cell_yl{a.loci[0]}",
+                                    Path(a.vibrated[0]), float(a.vibrated[1]))
     (OUT / "results.md").write_text(text)
     print(text)
 
