@@ -36,6 +36,7 @@ def granflow_wall_drivers():
 
 @hookimpl
 def granflow_diagnostics():
+    from granflow_plugins.diagnostics.arching import Arching
     from granflow_plugins.diagnostics.collisions import CollisionRecorder
     from granflow_plugins.diagnostics.energy import EnergyBalance
     from granflow_plugins.diagnostics.flow import Flow
@@ -48,7 +49,7 @@ def granflow_diagnostics():
     from granflow_plugins.diagnostics.wall_forces import WallForces
 
     return [EnergyBalance, CollisionRecorder, TimeSeries, Snapshots, PythonHook, Flow,
-            WallForces, Porosity, UnbalancedForce, Pictures]
+            WallForces, Porosity, UnbalancedForce, Pictures, Arching]
 
 
 @hookimpl
