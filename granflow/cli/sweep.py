@@ -40,11 +40,17 @@ def main(args) -> int:
         return 2
     if args.dry_run:
         what = {"new": "to run", "interrupted": "to resume", "finished": "finished (skip)"}
+        for fill in plan.fills:
+            print(f"{fill.run_id}  {what[plan.states[fill.run_id]]:<15}  fill: "
+                  f"{describe(fill.params)}")
         for run in plan.runs:
-            print(f"{run.run_id}  {what[plan.states[run.run_id]]:<15}  {describe(run.params)}")
+            print(f"{run.run_id}  {what[plan.states[run.run_id]]:<15}  {describe(run.params)}"
+                  + (f"  (from {run.fill})" if run.fill else ""))
         n = {s: sum(v == s for v in plan.states.values()) for s in what}
-        print(f"{len(plan.runs)} run(s), all valid: {n['new']} to run, {n['interrupted']} to "
-              f"resume, {n['finished']} finished; directory {plan.directory}")
+        fills = f" (with {len(plan.fills)} fill(s) they start from)" if plan.fills else ""
+        print(f"{len(plan.runs) + len(plan.fills)} run(s){fills}, all valid: {n['new']} to run, "
+              f"{n['interrupted']} to resume, {n['finished']} finished; directory "
+              f"{plan.directory}")
         return 0
     if args.scheduler and args.workers:
         print("note: --workers sizes a LocalCluster; with --scheduler the cluster's workers "

@@ -35,7 +35,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from granflow.sweep.spec import Run, Sweep, SweepError, adopt_existing, load_sweep
+from granflow.sweep.spec import (
+    FILL_DIR,
+    Run,
+    Sweep,
+    SweepError,
+    adopt_existing,
+    load_sweep,
+    override,
+)
 
 OUTPUT = "run.h5"
 LOG = "run.log"
@@ -43,6 +51,7 @@ PARAMS = "params.json"
 RESULT = "result.json"
 SUMMARY_CSV = "summary.csv"
 SUMMARY_H5 = "summary.h5"
+FILLS_CSV = "fills.csv"
 COLUMNS = ("run_id", "status", "action")
 TAIL_COLUMNS = ("checks", "wall_s", "error", "output", "worker")
 
@@ -57,18 +66,26 @@ class Plan:
     cache_dir: Path
     threads: int
     sets_threads: bool          # the sweep sets each run's ``threads`` (not a parameter)
-    raws: dict[str, dict]       # run_id -> raw config (validated)
-    states: dict[str, str]      # run_id -> new | interrupted | finished
+    raws: dict[str, dict]       # run_id -> raw config (validated); fills included
+    states: dict[str, str]      # run_id -> new | interrupted | finished; fills included
+    fill_directory: Path | None = None   # where the fills live (fill.directory or directory)
 
     @property
     def runs(self) -> list[Run]:
         return self.sweep.runs
 
     @property
+    def fills(self) -> list[Run]:
+        """The fill stage's runs (empty without ``fill:``)."""
+        return self.sweep.fills
+
+    @property
     def spec(self):
         return self.sweep.spec
 
     def run_dir(self, run: Run) -> Path:
+        if self.fill_directory is not None and run in self.fills:
+            return self.fill_directory / run.run_id
         return self.directory / run.run_id
 
     def env(self) -> dict[str, str]:
@@ -77,9 +94,11 @@ class Plan:
                 "NUMBA_CACHE_DIR": str(self.cache_dir / "numba")}
 
     def task(self, run: Run) -> dict:
+        outputs = [] if run in self.fills else list(self.spec.outputs)
         return {"run_id": run.run_id, "dir": str(self.run_dir(run)), "raw": self.raws[run.run_id],
-                "params": run.params, "overrides": run.overrides, "outputs": list(self.spec.outputs),
-                "threads": self.threads, "sets_threads": self.sets_threads, "env": self.env()}
+                "params": run.params, "overrides": run.overrides, "outputs": outputs,
+                "threads": self.threads, "sets_threads": self.sets_threads, "env": self.env(),
+                "fill": run.fill}
 
 
 def describe(params: dict[str, Any]) -> str:
@@ -125,6 +144,13 @@ def prepare(path: str | Path, directory: str | Path | None = None,
     sets_threads = "threads" not in spec.parameters and "threads" not in spec.fixed
     problems, invalid, raws, states = [], 0, {}, {}
     output_problems: list[str] = []
+    fill_dir = directory
+    if spec.fill is not None and spec.fill.directory:
+        fill_dir = Path(spec.fill.directory).resolve()
+    fill_problems, fill_invalid = _prepare_fills(sweep, fill_dir, threads, sets_threads, raws,
+                                                 states)
+    problems += fill_problems
+    invalid += fill_invalid
     for run in sweep.runs:
         try:
             raw = apply_overrides(base, run.overrides)
@@ -147,10 +173,52 @@ def prepare(path: str | Path, directory: str | Path | None = None,
         raise SweepError(output_problems, f"{path}: outputs nothing measures, nothing was run",
                          counted=False)
     if problems:
-        head = (f"{invalid} of {len(sweep.runs)} run(s) invalid, nothing was run" if invalid
+        head = (f"{invalid} of {len(sweep.runs) + len(sweep.fills)} run(s) invalid, nothing was "
+                "run" if invalid
                 else "runs already in the directory do not match this sweep, nothing was run")
         raise SweepError(problems, f"{path}: {head}", counted=False)
-    return Plan(sweep, directory, cache, threads, sets_threads, raws, states)
+    return Plan(sweep, directory, cache, threads, sets_threads, raws, states,
+                fill_dir if sweep.fills else None)
+
+
+def _prepare_fills(sweep: Sweep, directory: Path, threads: int, sets_threads: bool,
+                   raws: dict, states: dict) -> tuple[list[str], int]:
+    """Validate the fill stage's configs (into ``raws``/``states``) and link every run to its
+    fill's checkpoint (an override at fill.link). Returns (problems, invalid fills)."""
+    from granflow.config.loader import ConfigError, apply_overrides, read_yaml, validate
+    from granflow.io import checkpoint
+
+    if not sweep.fills:
+        return [], 0
+    spec = sweep.spec
+    try:
+        base = read_yaml(sweep.fill_path)
+    except ConfigError as exc:
+        return [f"fill.base: {p}" for p in exc.problems], 1
+    before = {f.run_id: f for f in sweep.fills}
+    adopt_existing(sweep.fills, directory, FILL_DIR)
+    renamed = {old: f.run_id for old, f in before.items()}
+    problems, invalid = [], 0
+    for fill in sweep.fills:
+        try:
+            raw = apply_overrides(base, fill.overrides)
+            if sets_threads:
+                raw["threads"] = threads
+            cfg = validate(raw, fill.run_id)
+        except ConfigError as exc:
+            invalid += 1
+            problems.append(f"{fill.run_id} (fill: {describe(fill.params)}):")
+            problems += [f"    {p}" for p in exc.problems]
+            continue
+        raws[fill.run_id] = raw
+        states[fill.run_id], stale = _saved_state(directory / fill.run_id, cfg)
+        if stale:
+            problems.append(f"{fill.run_id}: {stale}")
+    for run in sweep.runs:
+        run.fill = renamed[run.fill]
+        ckpt = checkpoint.path_for(directory / run.fill / OUTPUT)
+        run.overrides.append(override(spec.fill.link, str(ckpt)))
+    return problems, invalid
 
 
 def _saved_state(run_dir: Path, cfg) -> tuple[str, str | None]:
@@ -427,15 +495,18 @@ def run_sweep(plan: Plan, client=None, scheduler: str | None = None, workers: in
             todo.append(run)
     summary = Summary(plan)
     summary.write_csv(rows)
+    fills = FillTable(plan, todo)
     progress = Progress(stream, total=len(plan.runs), skipped=len(plan.runs) - len(todo))
     try:
         if todo:
-            with _connect(plan, client, scheduler, workers, len(todo), stream) as c:
-                _loop(plan, c, todo, rows, summary, progress)
+            with _connect(plan, client, scheduler, workers, len(todo) + len(fills.todo),
+                          stream) as c:
+                _loop(plan, c, todo, rows, summary, progress, fills)
         else:
             progress.show(force=True)
     finally:
         progress.close()
+        fills.write_csv()
         summary.write_csv(rows)
         summary.write_h5(rows)
         png = summary.plot(rows, stream)
@@ -497,21 +568,36 @@ def _connect(plan: Plan, client, scheduler, workers, n_todo: int, stream):
 
 
 def _loop(plan: Plan, client, todo: list[Run], rows: dict, summary: Summary,
-          progress: Progress) -> None:
+          progress: Progress, fills: FillTable) -> None:
     from dask.distributed import as_completed
 
     token = uuid.uuid4().hex[:8]
     futures = {}
+    fill_futures = {}
+    for fill in fills.todo:  # first: the runs below wait for them
+        fill_futures[fill.run_id] = client.submit(
+            run_one, plan.task(fill), key=f"granflow-sweep-{fill.run_id}-{token}", pure=False,
+            retries=plan.spec.retries)
     for run in todo:
-        fut = client.submit(run_one, plan.task(run), key=f"granflow-sweep-{run.run_id}-{token}",
-                            pure=False, retries=plan.spec.retries)
+        key = f"granflow-sweep-{run.run_id}-{token}"
+        if run.fill is None:
+            fut = client.submit(run_one, plan.task(run), key=key, pure=False,
+                                retries=plan.spec.retries)
+        else:  # after its fill: dask hands over the fill's row when it has finished
+            fut = client.submit(run_after_fill, plan.task(run),
+                                fill_futures.get(run.fill, fills.rows[run.fill]), key=key,
+                                pure=False, retries=plan.spec.retries)
         futures[fut] = run
     progress.start(len(todo))
-    ac = as_completed(futures)
+    ac = as_completed([*futures, *fill_futures.values()])
+    fill_of = {f: fid for fid, f in fill_futures.items()}
     try:
         while not ac.is_empty():
             batch = ac.next_batch(block=False)
             for fut in batch:
+                if fut in fill_of:
+                    fills.done(fill_of[fut], _collect(fut, plan.spec.retries), progress)
+                    continue
                 run = futures[fut]
                 row = rows[run.run_id]
                 _merge(row, _collect(fut, plan.spec.retries))
@@ -524,9 +610,61 @@ def _loop(plan: Plan, client, todo: list[Run], rows: dict, summary: Summary,
                 progress.show(running=lambda: _running(client, futures))
                 time.sleep(0.2)
     finally:
-        for fut in futures:
+        for fut in [*futures, *fill_futures.values()]:
             if not fut.done():
                 fut.cancel()
+
+
+class FillTable:
+    """The fill stage's rows (``fills.csv``: run id, status, action, its parameters, wall
+    time, error, output) and the fills still to run for the runs to do."""
+
+    def __init__(self, plan: Plan, todo: list[Run]):
+        self.plan = plan
+        self.path = plan.directory / FILLS_CSV
+        needed = {r.fill for r in todo if r.fill is not None}
+        self.rows: dict[str, dict] = {}
+        self.todo: list[Run] = []
+        for fill in plan.fills:
+            row = {"run_id": fill.run_id, "status": "pending", "action": "", **fill.params,
+                   "wall_s": math.nan, "error": "", "output": str(plan.run_dir(fill) / OUTPUT)}
+            if plan.states[fill.run_id] == "finished":
+                row.update(status="ok", action="skipped")
+            elif fill.run_id in needed:
+                self.todo.append(fill)
+            self.rows[fill.run_id] = row
+
+    def done(self, fill_id: str, result: dict, progress: Progress) -> None:
+        row = self.rows[fill_id]
+        row.update({k: result.get(k, row.get(k)) for k in ("status", "action", "wall_s", "error")})
+        if row["status"] != "ok":
+            progress._write(f"sweep: fill {fill_id} {row['status']}: {row['error']} (log: "
+                            f"{self.plan.fill_directory / fill_id / LOG}); the runs that start "
+                            "from it fail",
+                            newline=True)
+        self.write_csv()
+
+    def write_csv(self) -> None:
+        if not self.plan.fills:
+            return
+        params = list(dict.fromkeys(k for f in self.plan.fills for k in f.params))
+        columns = ["run_id", "status", "action", *params, "wall_s", "error", "output"]
+        with open(self.path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(columns)
+            for fill in self.plan.fills:
+                w.writerow([_cell(self.rows[fill.run_id].get(c)) for c in columns])
+
+
+def run_after_fill(task: dict, fill_row: dict) -> dict:
+    """A run of a chained sweep, once its fill is done: runs it when the fill is ``ok``,
+    else returns a failed row naming the fill (nothing to start from)."""
+    if fill_row.get("status") != "ok":
+        return {"status": "failed", "action": "", "checks": "", "worker": "", "outputs": {},
+                "missing": {}, "wall_s": 0.0,
+                "error": f"its fill {task['fill']} did not finish ({fill_row.get('status')}: "
+                         f"{fill_row.get('error', '')}); see {task['fill']}/{LOG}"}
+    return run_one(task)
 
 
 def _collect(fut, retries: int) -> dict:

@@ -18,6 +18,17 @@ A sweep file (YAML)::
     workers: 2                        # LocalCluster size (default: cores // threads_per_worker)
     threads_per_worker: 1             # numba threads of each run
     retries: 2                        # how often a run may lose its worker
+    fill:                             # optional: a stage every run starts from (below)
+      base: ../hopper/small/fill.yaml # relative to the sweep file
+      keys: [contact_model.f0]        # parameters the fill takes too (with the seed)
+      fixed: {integration.duration: 0.3}
+      link: start_from.checkpoint     # where each run gets its fill's checkpoint
+      directory: null                 # default: the sweep's directory (shared by sweeps)
+
+With ``fill:`` the sweep chains two stages: one fill per distinct (``keys`` values, seed), run
+first, and every run of the sweep started from the checkpoint of its fill (set at ``link``).
+The seed goes to the fill's config (at ``seed_key``), not to the runs', which have no
+generator: replicas are different fills.
 
 This module imports neither numba nor the plugins (dask workers import it to unpickle their
 task before the numba cache directory is set); the config machinery is imported on use.
@@ -39,6 +50,7 @@ from granflow.numbers import FiniteFloat, Integer
 
 _KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*(\.[A-Za-z0-9_\-]+)*$")
 RUN_DIR = re.compile(r"^k(\d{4,})-([0-9a-f]{8})$")
+FILL_DIR = re.compile(r"^f(\d{4,})-([0-9a-f]{8})$")
 
 
 class SweepError(ValueError):
@@ -109,6 +121,37 @@ class PlotSpec(_Strict):
     x: str = Field("t", description="column on the x axis")
 
 
+class FillSpec(_Strict):
+    """The stage a sweep's runs start from: one run of ``base`` per distinct combination of
+    the parameters named in ``keys`` and the seed, whose checkpoint every run of the sweep with
+    those values gets at ``link``."""
+
+    base: str = Field(description="the fill config, relative to the sweep file")
+    keys: list[str] = Field(default_factory=list, description="parameters of the sweep that "
+                            "the fill takes as well (the others only the runs)")
+    fixed: dict[str, Any] = Field(default_factory=dict, description="overrides for every fill")
+    link: str = Field("start_from.checkpoint", description="dotted key of the runs' configs "
+                      "that is set to their fill's checkpoint file")
+    directory: str | None = Field(None, description="where the fills go (default: the sweep's "
+                                  "directory); sweeps that name the same fill directory and "
+                                  "fill config share their fills")
+
+    @field_validator("fixed")
+    @classmethod
+    def _keys(cls, v):
+        bad = [k for k in v if not _KEY.match(k)]
+        if bad:
+            raise ValueError(f"not dotted config keys (like generate.seed): {', '.join(bad)}")
+        return v
+
+    @field_validator("link")
+    @classmethod
+    def _link(cls, v):
+        if not _KEY.match(v):
+            raise ValueError(f"'{v}' is not a dotted config key")
+        return v
+
+
 class SweepSpec(_Strict):
     base: str = Field(description="the base config, relative to the sweep file")
     parameters: dict[str, Any] = Field(default_factory=dict, description="dotted key -> a list "
@@ -126,6 +169,8 @@ class SweepSpec(_Strict):
     workers: Integer | None = Field(None, gt=0)
     threads_per_worker: Integer = Field(1, gt=0)
     retries: Integer = Field(2, ge=0)
+    fill: FillSpec | None = Field(None, description="a stage every run starts from: one fill "
+                                  "per seed (and per value of fill.keys), run first")
 
     @field_validator("fixed")
     @classmethod
@@ -185,6 +230,14 @@ class SweepSpec(_Strict):
         both = sorted(set(self.fixed) & set(self.parameters))
         if both:
             problems.append(f"keys both fixed and varied: {', '.join(both)}")
+        if self.fill is not None:
+            unknown = [k for k in self.fill.keys if k not in self.parameters]
+            if unknown:
+                problems.append(f"fill.keys {', '.join(unknown)}: not among the parameters "
+                                f"({', '.join(self.parameters) or 'none'})")
+            if self.fill.link in self.parameters or self.fill.link in self.fixed:
+                problems.append(f"fill.link '{self.fill.link}' is also varied or fixed: the "
+                                "sweep sets it to each run's fill")
         if problems:
             raise ValueError("\n".join(problems))
         return self
@@ -219,6 +272,7 @@ class Run:
     index: int
     params: dict[str, Any]
     overrides: list[str] = field(default_factory=list)
+    fill: str | None = None      # run id of the fill it starts from (sweeps with fill:)
 
     @property
     def digest(self) -> str:
@@ -254,6 +308,8 @@ class Sweep:
     path: Path           # the sweep file
     base_path: Path
     runs: list[Run]
+    fills: list[Run] = field(default_factory=list)   # the fill stage's runs (ids f0000-...)
+    fill_path: Path | None = None                     # the fill stage's base config
 
 
 def load_sweep(path: str | Path) -> Sweep:
@@ -276,15 +332,42 @@ def load_sweep(path: str | Path) -> Sweep:
     if not base.exists():
         raise SweepError([f"base: config '{spec.base}' not found (looked at {base}; the path is "
                           "relative to the sweep file)"], str(path))
-    return Sweep(spec, path, base, expand(spec))
+    runs = expand(spec)
+    if spec.fill is None:
+        return Sweep(spec, path, base, runs)
+    fill_path = (path.parent / spec.fill.base).resolve()
+    if not fill_path.exists():
+        raise SweepError([f"fill.base: config '{spec.fill.base}' not found (looked at "
+                          f"{fill_path}; the path is relative to the sweep file)"], str(path))
+    return Sweep(spec, path, base, runs, expand_fills(spec, runs), fill_path)
+
+
+def expand_fills(spec: SweepSpec, runs: list[Run]) -> list[Run]:
+    """The fill stage: one run per distinct (fill.keys values, seed) in order of first use,
+    ids ``f<k>-<digest of those values>``; sets each run's ``fill``."""
+    assert spec.fill is not None
+    keys = list(spec.fill.keys) + ([spec.seed_key] if spec.seeds else [])
+    fixed = [override(k, v) for k, v in spec.fill.fixed.items()]
+    fills: dict[str, Run] = {}
+    for run in runs:
+        params = {k: run.params[k] for k in keys}
+        digest = params_digest(params)
+        if digest not in fills:
+            fills[digest] = Run(f"f{len(fills):04d}-{digest}", len(fills), params,
+                                fixed + [override(p, v) for p, v in params.items()])
+        run.fill = fills[digest].run_id
+    return list(fills.values())
 
 
 def expand(spec: SweepSpec) -> list[Run]:
     fixed = [override(k, v) for k, v in spec.fixed.items()]
+    # with a fill stage the seed is the fill's: the runs get their fill's checkpoint instead
+    skip = {spec.seed_key} if spec.fill is not None and spec.seeds else set()
     runs, seen, problems = [], {}, []
     for k, params in enumerate(spec.combinations()):
         digest = params_digest(params)
-        run = Run(f"k{k:04d}-{digest}", k, params, fixed + [override(p, v) for p, v in params.items()])
+        run = Run(f"k{k:04d}-{digest}", k, params,
+                  fixed + [override(p, v) for p, v in params.items() if p not in skip])
         if digest in seen:
             problems.append(f"{run.run_id}: same parameters as {seen[digest]} ({params})")
         seen.setdefault(digest, run.run_id)
@@ -294,14 +377,15 @@ def expand(spec: SweepSpec) -> list[Run]:
     return runs
 
 
-def adopt_existing(runs: list[Run], directory: Path) -> None:
+def adopt_existing(runs: list[Run], directory: Path, pattern: re.Pattern = RUN_DIR) -> None:
     """Runs whose parameters already have a directory under another index (values reordered or
-    added since) keep that directory's name as their id, so their results are found again."""
+    added since) keep that directory's name as their id, so their results are found again
+    (``pattern``: FILL_DIR for the fill stage)."""
     if not directory.is_dir():
         return
     by_digest = {}
     for d in directory.iterdir():
-        m = RUN_DIR.match(d.name)
+        m = pattern.match(d.name)
         if m and d.is_dir():
             by_digest.setdefault(m.group(2), d.name)
     for run in runs:
