@@ -1,0 +1,175 @@
+"""Figures and tables of docs/studies/cohesive-hopper.md from the summaries of the cohesive-hopper
+sweeps (configs/sweeps/cohesive_hopper_*.yaml).
+
+    granflow sweep configs/sweeps/cohesive_hopper_coarse.yaml      # the coarse study (here)
+    python docs/scripts/make_cohesive_hopper_figures.py            # its figures and table
+    python docs/scripts/make_cohesive_hopper_figures.py --full     # the full study's sweeps
+
+Each sweep directory's ``summary.csv`` gives one row per discharge (the Bond number from
+contact_model.f0, the vibration from the driver's frequency and v_peak, the arching and flow
+outputs). Figures: the flow/no-flow map over (Bo, Gamma = 2 pi f v_peak / g), with the number of
+replicas that were blocked at the end; the particles discharged vs Gamma per Bond number (mean
+and standard deviation over the seeds); pulsed vs continuous where both sweeps exist; and the
+arch pictures of one run copied next to them. A markdown table of every point is printed.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import shutil
+from collections import defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+FIG = ROOT / "docs" / "figures" / "cohesive_hopper"
+WEIGHT = 0.1043  # N, m g of the small hopper's mean particle (configs/hopper/cohesive/small)
+G = 9.81
+F0, FREQ, VPEAK = "contact_model.f0", "wall_drivers.0.frequency", "wall_drivers.0.v_peak"
+SEED = "generate.seed"
+
+
+def read(directory: Path) -> list[dict]:
+    path = directory / "summary.csv"
+    if not path.exists():
+        return []
+    with open(path, newline="") as fh:
+        return [r for r in csv.DictReader(fh) if r["status"] == "ok"]
+
+
+def num(row: dict, key: str, default: float = math.nan) -> float:
+    v = row.get(key, "")
+    return float(v) if v not in ("", None) else default
+
+
+def gamma(row: dict, freq: float | None = None, vpeak: float | None = None) -> float:
+    """Peak acceleration of the driver over g (0 without a driver)."""
+    f, v = num(row, FREQ, freq or 0.0), num(row, VPEAK, vpeak or 0.0)
+    return 2 * math.pi * f * v / G
+
+
+def points(rows: list[dict], freq: float | None, vpeak: float | None) -> dict:
+    """(Bo, Gamma) -> list of rows (the replicas)."""
+    out = defaultdict(list)
+    for r in rows:
+        bo = round(num(r, F0) / WEIGHT, 1)
+        out[(bo, round(gamma(r, freq, vpeak), 2))].append(r)
+    return out
+
+
+def flow_map(pts: dict, title: str, path: Path) -> None:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(6.4, 4.4))
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    for (bo, gam), reps in sorted(pts.items()):
+        blocked = sum(num(r, "arching.blocked_at_end") == 1 for r in reps)
+        frac = blocked / len(reps)
+        ax.scatter([gam], [bo], s=240, c=[[frac, 0.2, 1 - frac]], marker="s" if frac else "o",
+                   edgecolors="k")
+        ax.annotate(f"{blocked}/{len(reps)}", (gam, bo), textcoords="offset points",
+                    xytext=(0, 13), ha="center", fontsize=8)
+    ax.set_xlabel("vibration intensity Gamma = 2 pi f v_peak / g")
+    ax.set_ylabel("Bond number Bo = f0 / (m g)")
+    ax.set_title(f"{title}: red squares blocked at the end (k/n replicas), blue circles flowing",
+                 fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def rate_plot(series: dict[str, dict], path: Path) -> None:
+    """Particles discharged vs Gamma, one line per (label, Bo), mean +- std over replicas."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(6.4, 4.4))
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    for label, pts in series.items():
+        by_bo = defaultdict(list)
+        for (bo, gam), reps in pts.items():
+            vals = [num(r, "arching.discharged") for r in reps]
+            mean = sum(vals) / len(vals)
+            std = math.sqrt(sum((v - mean) ** 2 for v in vals) / max(1, len(vals) - 1))
+            by_bo[bo].append((gam, mean, std if len(vals) > 1 else 0.0))
+        for bo, rows in sorted(by_bo.items()):
+            rows.sort()
+            ax.errorbar([r[0] for r in rows], [r[1] for r in rows], yerr=[r[2] for r in rows],
+                        marker="o", capsize=3, label=f"{label}, Bo = {bo:g}")
+    ax.set_xlabel("vibration intensity Gamma = 2 pi f v_peak / g")
+    ax.set_ylabel("particles discharged")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def table(pts: dict, label: str) -> list[str]:
+    lines = []
+    for (bo, gam), reps in sorted(pts.items()):
+        for r in reps:
+            t_arch, t_break = num(r, "arching.t_first_arch"), num(r, "arching.t_break")
+            lines.append(
+                f"| {label} | {bo:g} | {num(r, FREQ, 0):g} | {num(r, VPEAK, 0):g} | {gam:.2f} | "
+                f"{int(num(r, SEED, 0))} | {int(num(r, 'arching.discharged'))} | "
+                + (f"{t_arch:.3f}" if math.isfinite(t_arch) else "-") + " | "
+                + (f"{t_break:.3f}" if math.isfinite(t_break) else "-") + " | "
+                + ("blocked" if num(r, "arching.blocked_at_end") == 1 else "flowing") + " | "
+                + f"{num(r, 'arching.span') * 1e3:.0f} |".replace("nan", "-"))
+    return lines
+
+
+def copy_pictures(directory: Path, rows: list[dict], stem: str) -> list[str]:
+    """The arch pictures of the first run that has them, as FIG/<stem>_<name>.png."""
+    out = []
+    for r in rows:
+        d = directory / r["run_id"] / "run_arches"
+        if d.is_dir():
+            for png in sorted(d.glob("*.png")):
+                target = FIG / f"{stem}_{png.name}"
+                shutil.copy(png, target)
+                out.append(target.name)
+            if out:
+                return out
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--full", action="store_true", help="the full study's sweeps")
+    ap.add_argument("--runs", default="runs/sweeps", help="where the sweeps' directories are")
+    args = ap.parse_args()
+    FIG.mkdir(parents=True, exist_ok=True)
+    runs = Path(args.runs)
+    names = (["cohesive_hopper_reference", "cohesive_hopper_continuous", "cohesive_hopper_pulsed"]
+             if args.full else ["cohesive_hopper_coarse"])
+    series, head = {}, True
+    for name in names:
+        rows = read(runs / name)
+        if not rows:
+            print(f"{runs / name}: no finished runs (run granflow sweep "
+                  f"configs/sweeps/{name}.yaml first)")
+            continue
+        label = name.removeprefix("cohesive_hopper_")
+        pts = points(rows, 0.0 if label == "reference" else None,
+                     0.0 if label == "reference" else None)
+        series[label] = pts
+        flow_map(pts, name, FIG / f"{name}_map.png")
+        if head:
+            print("| sweep | Bo | f (Hz) | v_peak (m/s) | Gamma | seed | discharged | t first arch "
+                  "(s) | t break (s) | at the end | arch span (mm) |")
+            print("|---|---|---|---|---|---|---|---|---|---|---|")
+            head = False
+        print("\n".join(table(pts, label)))
+        for png in copy_pictures(runs / name, rows, name):
+            print(f"picture: docs/figures/cohesive_hopper/{png}")
+    if series:
+        rate_plot(series, FIG / f"{'full' if args.full else 'coarse'}_discharged.png")
+        print(f"figures in {FIG.relative_to(ROOT)}")
+
+
+if __name__ == "__main__":
+    main()

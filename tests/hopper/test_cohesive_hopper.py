@@ -1,0 +1,65 @@
+"""The shipped cohesive small hopper (configs/hopper/cohesive/small/) end to end: one fill, then
+the discharge with cohesion (Bo = 20) arches over the outlet, the same fill without cohesion
+flows, and strong insert vibration breaks the arch (or keeps it from forming). Each discharge
+is cut to 0.6 s; slow (a fill and three discharges, minutes on two cores)."""
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from granflow.config.loader import apply_overrides, read_yaml, validate
+from granflow.experiment import run_experiment
+from granflow.io import checkpoint
+from tests.conftest import CONFIGS
+
+SMALL = CONFIGS / "hopper" / "cohesive" / "small"
+pytestmark = pytest.mark.slow
+
+
+def _run(name: str, tmp, overrides=()):
+    out = tmp / f"{name.removesuffix('.yaml')}-{len(list(tmp.iterdir()))}.h5"
+    raw = apply_overrides(read_yaml(SMALL / name), [f"output.path={out}", *overrides])
+    raw["diagnostics"] = [d for d in raw["diagnostics"] if d["kind"] != "pictures"]
+    for d in raw["diagnostics"]:
+        d.pop("pictures", None)
+    return run_experiment(validate(raw), out, echo=lambda *_: None, progress=False).measured
+
+
+@pytest.fixture(scope="module")
+def filled(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("cohesive-hopper")
+    m = _run("fill.yaml", tmp)
+    fills = [p for p in tmp.iterdir() if p.name.endswith(".checkpoint.h5")]
+    assert m["unbalanced.met"] == 1.0
+    return tmp, [f"start_from.checkpoint={fills[0]}", "integration.duration=0.6"]
+
+
+def test_cohesive_fill_arches_and_without_cohesion_it_flows(filled):
+    tmp, start = filled
+    ck = checkpoint.load(start[0].partition("=")[2])
+    n = len(ck.ids)
+    cohesive = _run("discharge.yaml", tmp, start)
+    # Bo = 20: the outlet is blocked by an arch at rest within the first few tenths of a second
+    # and stays blocked; only the disks that were below the arch's level left
+    assert cohesive["arching.arched"] == 1 and cohesive["arching.blocked_at_end"] == 1
+    assert cohesive["arching.t_first_arch"] < 0.4
+    assert cohesive["arching.discharged"] < 0.05 * n
+    assert 0.05 < cohesive["arching.span"] < 0.35   # one of the two openings, or the outlet
+    free = _run("discharge_no_cohesion.yaml", tmp, start)
+    # Bo = 0 from the same fill: it discharges (ten times as many disks in the same time)
+    assert free["arching.blocked_at_end"] == 0
+    assert free["arching.discharged"] > 10 * max(cohesive["arching.discharged"], 1.0)
+
+
+def test_strong_insert_vibration_breaks_the_arch(filled):
+    tmp, start = filled
+    still = _run("discharge.yaml", tmp, start)
+    shaken = _run("discharge_insert_50hz.yaml", tmp,
+                  [*start, "wall_drivers.0.v_peak=0.2", "diagnostics.1.rest_speed=0.25"])
+    # 50 Hz, v_peak 0.2 m/s (Gamma = 6.4): the outlet is not blocked at the end, and if an arch
+    # formed it broke; many more disks leave than without vibration
+    assert shaken["arching.blocked_at_end"] == 0
+    if shaken["arching.arched"]:
+        assert math.isfinite(shaken["arching.t_break"])
+    assert shaken["arching.discharged"] > 5 * max(still["arching.discharged"], 1.0)
