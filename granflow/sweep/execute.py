@@ -129,7 +129,7 @@ def prepare(path: str | Path, directory: str | Path | None = None,
     """Read the sweep, build and validate every run's config and look at what each run's
     directory holds. Raises SweepError listing every problem (each invalid combination with
     its run id and problem lines), before anything runs."""
-    from granflow.config.loader import ConfigError, apply_overrides, read_yaml, validate
+    from granflow.config.loader import ConfigError, read_yaml
 
     sweep = load_sweep(path)
     spec = sweep.spec
@@ -152,15 +152,10 @@ def prepare(path: str | Path, directory: str | Path | None = None,
     problems += fill_problems
     invalid += fill_invalid
     for run in sweep.runs:
-        try:
-            raw = apply_overrides(base, run.overrides)
-            if sets_threads:
-                raw["threads"] = threads
-            cfg = validate(raw, run.run_id)
-        except ConfigError as exc:
+        raw, cfg, why = _build(base, run, threads, sets_threads)
+        if why:
             invalid += 1
-            problems.append(f"{run.run_id} ({describe(run.params)}):")
-            problems += [f"    {p}" for p in exc.problems]
+            problems += why
             continue
         raws[run.run_id] = raw
         for problem in _output_problems(spec, cfg):
@@ -181,11 +176,26 @@ def prepare(path: str | Path, directory: str | Path | None = None,
                 fill_dir if sweep.fills else None)
 
 
+def _build(base: dict, run: Run, threads: int, sets_threads: bool, what: str = ""):
+    """(raw, cfg, problems) of one run's config: the base with its overrides, validated; on
+    a ConfigError (None, None, the run's heading and problem lines)."""
+    from granflow.config.loader import ConfigError, apply_overrides, validate
+
+    try:
+        raw = apply_overrides(base, run.overrides)
+        if sets_threads:
+            raw["threads"] = threads
+        return raw, validate(raw, run.run_id), []
+    except ConfigError as exc:
+        return None, None, ([f"{run.run_id} ({what}{describe(run.params)}):"]
+                            + [f"    {p}" for p in exc.problems])
+
+
 def _prepare_fills(sweep: Sweep, directory: Path, threads: int, sets_threads: bool,
                    raws: dict, states: dict) -> tuple[list[str], int]:
     """Validate the fill stage's configs (into ``raws``/``states``) and link every run to its
     fill's checkpoint (an override at fill.link). Returns (problems, invalid fills)."""
-    from granflow.config.loader import ConfigError, apply_overrides, read_yaml, validate
+    from granflow.config.loader import ConfigError, read_yaml
     from granflow.io import checkpoint
 
     if not sweep.fills:
@@ -200,15 +210,10 @@ def _prepare_fills(sweep: Sweep, directory: Path, threads: int, sets_threads: bo
     renamed = {old: f.run_id for old, f in before.items()}
     problems, invalid = [], 0
     for fill in sweep.fills:
-        try:
-            raw = apply_overrides(base, fill.overrides)
-            if sets_threads:
-                raw["threads"] = threads
-            cfg = validate(raw, fill.run_id)
-        except ConfigError as exc:
+        raw, cfg, why = _build(base, fill, threads, sets_threads, "fill: ")
+        if why:
             invalid += 1
-            problems.append(f"{fill.run_id} (fill: {describe(fill.params)}):")
-            problems += [f"    {p}" for p in exc.problems]
+            problems += why
             continue
         raws[fill.run_id] = raw
         states[fill.run_id], stale = _saved_state(directory / fill.run_id, cfg)

@@ -23,3 +23,10 @@ class IntervalParams(PluginParams):
         if self.every is not None:
             return max(1, round(self.every / dt))
         return default_steps
+
+
+def ordered_x_range(v):
+    """Validator of an optional ``x_range`` [x_min, x_max] (m): x_min < x_max."""
+    if v is not None and not v[0] < v[1]:
+        raise ValueError(f"x_range {list(v)}: must be [x_min, x_max] with x_min < x_max")
+    return v

@@ -39,7 +39,7 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-from granflow_plugins.diagnostics._interval import IntervalParams
+from granflow_plugins.diagnostics._interval import IntervalParams, ordered_x_range
 from pydantic import Field, field_validator
 
 from granflow.engine.layout import FIX_REMOVED, FIX_VX, FIX_VY
@@ -82,12 +82,7 @@ class ArchingParams(IntervalParams):
         None, description="[x_min, x_max, y_min, y_max] of the pictures (default: the arch's "
         "abutments' extent and search_height above the line)", json_schema_extra={"unit": "m"})
 
-    @field_validator("x_range")
-    @classmethod
-    def _ordered(cls, v):
-        if v is not None and not v[0] < v[1]:
-            raise ValueError(f"x_range {list(v)}: must be [x_min, x_max] with x_min < x_max")
-        return v
+    _ordered = field_validator("x_range")(classmethod(lambda cls, v: ordered_x_range(v)))
 
     @field_validator("picture_limits")
     @classmethod

@@ -27,7 +27,7 @@ import math
 from typing import Literal
 
 import numpy as np
-from granflow_plugins.diagnostics._interval import IntervalParams
+from granflow_plugins.diagnostics._interval import IntervalParams, ordered_x_range
 from pydantic import Field, field_validator
 
 from granflow.engine.layout import FIX_VX, FIX_VY
@@ -58,12 +58,7 @@ class FlowParams(IntervalParams):
         "(since the last crossing, or the start): the flow has stopped, e.g. an arch formed or "
         "only stagnant particles are left (default: never)", json_schema_extra={"unit": "s"})
 
-    @field_validator("x_range")
-    @classmethod
-    def _ordered(cls, v):
-        if v is not None and not v[0] < v[1]:
-            raise ValueError(f"x_range {list(v)}: must be [x_min, x_max] with x_min < x_max")
-        return v
+    _ordered = field_validator("x_range")(classmethod(lambda cls, v: ordered_x_range(v)))
 
 
 class Flow(Diagnostic):
