@@ -27,6 +27,7 @@ WEIGHT = 0.1043  # N, m g of the small hopper's mean particle (configs/hopper/co
 G = 9.81
 F0, FREQ, VPEAK = "contact_model.f0", "wall_drivers.0.frequency", "wall_drivers.0.v_peak"
 SEED = "generate.seed"
+BASE_FREQ = 50.0  # Hz: the driver frequency of the sweeps' base configs where it is not varied
 
 
 def read(directory: Path) -> list[dict]:
@@ -44,7 +45,8 @@ def num(row: dict, key: str, default: float = math.nan) -> float:
 
 def gamma(row: dict, freq: float | None = None, vpeak: float | None = None) -> float:
     """Peak acceleration of the driver over g (0 without a driver)."""
-    f, v = num(row, FREQ, freq or 0.0), num(row, VPEAK, vpeak or 0.0)
+    f = num(row, FREQ, BASE_FREQ if freq is None else freq)
+    v = num(row, VPEAK, vpeak or 0.0)
     return 2 * math.pi * f * v / G
 
 
@@ -112,8 +114,9 @@ def table(pts: dict, label: str) -> list[str]:
     for (bo, gam), reps in sorted(pts.items()):
         for r in reps:
             t_arch, t_break = num(r, "arching.t_first_arch"), num(r, "arching.t_break")
+            freq = num(r, FREQ, BASE_FREQ if gam else 0.0)
             lines.append(
-                f"| {label} | {bo:g} | {num(r, FREQ, 0):g} | {num(r, VPEAK, 0):g} | {gam:.2f} | "
+                f"| {label} | {bo:g} | {freq:g} | {num(r, VPEAK, 0):g} | {gam:.2f} | "
                 f"{int(num(r, SEED, 0))} | {int(num(r, 'arching.discharged'))} | "
                 + (f"{t_arch:.3f}" if math.isfinite(t_arch) else "-") + " | "
                 + (f"{t_break:.3f}" if math.isfinite(t_break) else "-") + " | "

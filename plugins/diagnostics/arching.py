@@ -19,9 +19,10 @@ hopper, a bed that is still flowing slowly) is not an arch.
 With ``pictures: true`` a force-chain picture of the outlet region is written when an arch
 forms and when it breaks (``<output stem>_arches/arch_<k>_formed.png`` / ``_broken.png``): the
 disks in grey, the arch's disks in red, and a line between the centres of every pair in
-contact, of width proportional to the contact force where the engine keeps per-pair forces
-(the whole-law engine) and to the overlap otherwise (the slot engine keeps none outside the
-cycle; the picture's title says which).
+contact, of width proportional to the contact force from the engine's ``contact_network()``
+accessor (both engines; ``pictures: true`` asks for the "contact_forces" capability, as the
+``pictures`` diagnostic's force chains do), or to the overlap where an engine keeps no
+contact forces (the picture's title says which).
 
 Time series ``<name>`` per sample: ``t`` (s), ``cumulative`` (1), ``mass_cumulative`` (kg),
 ``rate`` (1/s over the window), ``blocked`` (0/1), ``arch_particles`` (1), ``arch_span`` (m).
@@ -102,6 +103,11 @@ class Arching(Diagnostic):
                    "pictures_written", "t0")
     examples = ({"params": {"line_y": -0.05, "rate_threshold": 10.0, "window": 1e-4,
                             "abutments": [["floor", "moving"]], "every_steps": 100}},)
+
+    @classmethod
+    def capabilities(cls, params) -> frozenset[str]:
+        """The pictures draw the engine's contact forces."""
+        return frozenset({"contact_forces"}) if params.pictures else frozenset()
 
     def __init__(self, params, sim):
         super().__init__(params, sim)
@@ -309,14 +315,16 @@ class Arching(Diagnostic):
 
 
 def _chains(sim, net):
-    """Force-chain segments and widths: the engine's pair forces where its state keeps them
-    (the whole-law engine), else the overlaps (m)."""
-    st = sim.state
-    if "W" not in st.__dict__ and hasattr(st, "wa"):
+    """Force-chain segments and widths: the contact forces of the engine's accessor
+    ``sim.contact_network()`` (both engines; kept because ``pictures: true`` asks for the
+    "contact_forces" capability), else the overlaps (m) of the geometric network."""
+    try:
         from granflow_plugins.diagnostics.pictures import Pictures
 
-        segs, mags = Pictures.force_chains(st)
+        segs, mags = Pictures.force_chains(sim)
         return segs, mags, "|f|"
-    segs = np.concatenate([np.stack([st.pos[net.i], st.pos[net.j]], axis=1),
-                           np.stack([st.pos[net.wi], net.wpoint], axis=1)])
-    return segs, np.concatenate([net.overlap, net.woverlap]), "overlap"
+    except (AttributeError, RuntimeError):  # an engine without stored contact forces
+        st = sim.state
+        segs = np.concatenate([np.stack([st.pos[net.i], st.pos[net.j]], axis=1),
+                               np.stack([st.pos[net.wi], net.wpoint], axis=1)])
+        return segs, np.concatenate([net.overlap, net.woverlap]), "overlap"
