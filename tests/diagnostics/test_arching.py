@@ -136,8 +136,8 @@ def _slab_run(f0: float, kc: float, engine: str):
            "diagnostics": [{"kind": "arching", "line_y": 0.0, "every": 5e-3,
                             "rate_threshold": 10.0, "window": 0.05,
                             "abutments": [["left", "right"]]}]}
-    cfg = validate(raw)
-    sim = SlotSimulation(cfg) if engine == "slot" else Simulation(cfg)
+    cfg = validate(raw)  # the short form, translated to slots; as written for the whole law
+    sim = SlotSimulation(cfg) if engine == "slot" else Simulation(cfg.as_written())
     sim.run()
     return sim.diagnostics[0].measured(), sim.diagnostics[0], len(parts)
 

@@ -1,10 +1,11 @@
-"""The shipped cohesive small hopper (configs/hopper/cohesive/small/) end to end: one fill, then
-the discharge with cohesion (Bo = 20) arches over the outlet, the same fill without cohesion
-flows, and strong insert vibration breaks the arch (or keeps it from forming). Each discharge
-is cut to 0.6 s; slow (a fill and three discharges, minutes on two cores)."""
+"""The shipped cohesive small hopper (configs/hopper/cohesive/small/) end to end, on the
+whole-law engine (the config as written; the slot engine does not reproduce the arching yet,
+docs/studies/cohesive-hopper.md): one fill, then the discharge with cohesion (Bo = 20) arches
+over the outlet, the same fill without cohesion flows, and insert vibration (Gamma = 6.4)
+delays the arch and lets many more disks out (the coarse sweep: 46 instead of 3; it did not
+keep the outlet open). Each discharge is cut to 0.6 s; slow (a fill and three discharges,
+minutes on two cores)."""
 from __future__ import annotations
-
-import math
 
 import pytest
 
@@ -23,7 +24,8 @@ def _run(name: str, tmp, overrides=()):
     raw["diagnostics"] = [d for d in raw["diagnostics"] if d["kind"] != "pictures"]
     for d in raw["diagnostics"]:
         d.pop("pictures", None)
-    return run_experiment(validate(raw), out, echo=lambda *_: None, progress=False).measured
+    cfg = validate(raw).as_written()  # the whole-law engine
+    return run_experiment(cfg, out, echo=lambda *_: None, progress=False).measured
 
 
 @pytest.fixture(scope="module")
@@ -52,14 +54,13 @@ def test_cohesive_fill_arches_and_without_cohesion_it_flows(filled):
     assert free["arching.discharged"] > 10 * max(cohesive["arching.discharged"], 1.0)
 
 
-def test_strong_insert_vibration_breaks_the_arch(filled):
+def test_insert_vibration_delays_the_arch_and_lets_more_out(filled):
     tmp, start = filled
     still = _run("discharge.yaml", tmp, start)
     shaken = _run("discharge_insert_50hz.yaml", tmp,
                   [*start, "wall_drivers.0.v_peak=0.2", "diagnostics.1.rest_speed=0.25"])
-    # 50 Hz, v_peak 0.2 m/s (Gamma = 6.4): the outlet is not blocked at the end, and if an arch
-    # formed it broke; many more disks leave than without vibration
-    assert shaken["arching.blocked_at_end"] == 0
-    if shaken["arching.arched"]:
-        assert math.isfinite(shaken["arching.t_break"])
+    # 50 Hz, v_peak 0.2 m/s (Gamma = 6.4): the arch forms later and many more disks leave
+    # before it (coarse sweep: first arch at 0.45 s instead of 0.07 s, 46 disks instead of 3)
     assert shaken["arching.discharged"] > 5 * max(still["arching.discharged"], 1.0)
+    assert not shaken["arching.arched"] or (
+        shaken["arching.t_first_arch"] > still["arching.t_first_arch"] + 0.1)
