@@ -1,0 +1,66 @@
+"""The shipped cohesive small hopper (configs/hopper/cohesive/small/) end to end, on the
+whole-law engine (the config as written; the slot engine does not reproduce the arching yet,
+docs/studies/cohesive-hopper.md): one fill, then the discharge with cohesion (Bo = 20) arches
+over the outlet, the same fill without cohesion flows, and insert vibration (Gamma = 6.4)
+delays the arch and lets many more disks out (the coarse sweep: 46 instead of 3; it did not
+keep the outlet open). Each discharge is cut to 0.6 s; slow (a fill and three discharges,
+minutes on two cores)."""
+from __future__ import annotations
+
+import pytest
+
+from granflow.config.loader import apply_overrides, read_yaml, validate
+from granflow.experiment import run_experiment
+from granflow.io import checkpoint
+from tests.conftest import CONFIGS
+
+SMALL = CONFIGS / "hopper" / "cohesive" / "small"
+pytestmark = pytest.mark.slow
+
+
+def _run(name: str, tmp, overrides=()):
+    out = tmp / f"{name.removesuffix('.yaml')}-{len(list(tmp.iterdir()))}.h5"
+    raw = apply_overrides(read_yaml(SMALL / name), [f"output.path={out}", *overrides])
+    raw["diagnostics"] = [d for d in raw["diagnostics"] if d["kind"] != "pictures"]
+    for d in raw["diagnostics"]:
+        d.pop("pictures", None)
+    cfg = validate(raw).as_written()  # the whole-law engine
+    return run_experiment(cfg, out, echo=lambda *_: None, progress=False).measured
+
+
+@pytest.fixture(scope="module")
+def filled(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("cohesive-hopper")
+    m = _run("fill.yaml", tmp)
+    fills = [p for p in tmp.iterdir() if p.name.endswith(".checkpoint.h5")]
+    assert m["unbalanced.met"] == 1.0
+    return tmp, [f"start_from.checkpoint={fills[0]}", "integration.duration=0.6"]
+
+
+def test_cohesive_fill_arches_and_without_cohesion_it_flows(filled):
+    tmp, start = filled
+    ck = checkpoint.load(start[0].partition("=")[2])
+    n = len(ck.ids)
+    cohesive = _run("discharge.yaml", tmp, start)
+    # Bo = 20: the outlet is blocked by an arch at rest within the first few tenths of a second
+    # and stays blocked; only the disks that were below the arch's level left
+    assert cohesive["arching.arched"] == 1 and cohesive["arching.blocked_at_end"] == 1
+    assert cohesive["arching.t_first_arch"] < 0.4
+    assert cohesive["arching.discharged"] < 0.05 * n
+    assert 0.05 < cohesive["arching.span"] < 0.35   # one of the two openings, or the outlet
+    free = _run("discharge_no_cohesion.yaml", tmp, start)
+    # Bo = 0 from the same fill: it discharges (ten times as many disks in the same time)
+    assert free["arching.blocked_at_end"] == 0
+    assert free["arching.discharged"] > 10 * max(cohesive["arching.discharged"], 1.0)
+
+
+def test_insert_vibration_delays_the_arch_and_lets_more_out(filled):
+    tmp, start = filled
+    still = _run("discharge.yaml", tmp, start)
+    shaken = _run("discharge_insert_50hz.yaml", tmp,
+                  [*start, "wall_drivers.0.v_peak=0.2", "diagnostics.1.rest_speed=0.25"])
+    # 50 Hz, v_peak 0.2 m/s (Gamma = 6.4): the arch forms later and many more disks leave
+    # before it (coarse sweep: first arch at 0.45 s instead of 0.07 s, 46 disks instead of 3)
+    assert shaken["arching.discharged"] > 5 * max(still["arching.discharged"], 1.0)
+    assert not shaken["arching.arched"] or (
+        shaken["arching.t_first_arch"] > still["arching.t_first_arch"] + 0.1)
