@@ -5,7 +5,7 @@ The Python interface (docs/python-api.md) is re-exported here: ``granflow.load_c
 ``granflow.ConfigError``. They are imported on first use, so that ``import granflow`` (and the
 command line) stays quick.
 """
-__version__ = "0.1.0"
+from granflow._version import __version__
 
 __all__ = ["ConfigError", "Results", "Simulation", "__version__", "load_config"]
 

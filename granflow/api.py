@@ -1,7 +1,7 @@
 """The Python interface: load a config, build a simulation, run it in steps, look at it.
 
 ```python
-import granflow
+from granflow._version import __version__
 
 cfg = granflow.load_config("configs/bed3d/pour.yaml", set=["pack.count=200"])
 sim = granflow.Simulation(cfg)

@@ -107,6 +107,14 @@ def slot_table(sim) -> tuple[list[str], list[str]]:
                             f"{h:.4g} s; reduce dt or integration.safety")
     if not lines:
         lines.append("  (no sub-model gives a time-step hint)")
+    t_c = sim.contact_duration()
+    if t_c is not None:
+        steps = t_c / sim.dt
+        lines.append(f"  normal.{sim.submodels['normal'].name}: shortest contact t_c {t_c:.4g} s "
+                     f"(undamped, at 1 m/s): {steps:.3g} steps per contact")
+        if steps < MIN_STEPS_PER_CONTACT:
+            warnings.append(f"WARNING a contact lasts only {steps:.3g} steps "
+                            f"(< {MIN_STEPS_PER_CONTACT}); reduce dt or integration.safety")
     return lines, warnings
 
 

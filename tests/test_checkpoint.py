@@ -50,9 +50,10 @@ def _arrays(sim):
     order = sim.in_config_order
     n = int(st.sim_i[I_NPAIRS])
     ids = sim.ids
+    p = st.pairs if isinstance(st.pairs, dict) else st.pairs._asdict()  # either engine
     pairs = {(min(ids[i], ids[j]), max(ids[i], ids[j])): h.tobytes()
-             for i, j, a, h in zip(st.pairs["i"][:n], st.pairs["j"][:n], st.pairs["act"][:n],
-                                   st.pairs["hist"][:n], strict=True) if a}
+             for i, j, a, h in zip(p["i"][:n], p["j"][:n], p["act"][:n], p["hist"][:n],
+                                   strict=True) if a}
     return order(st.pos), order(st.vel), order(st.omg), pairs
 
 
@@ -124,11 +125,15 @@ def test_start_from_takes_particles_contacts_and_walls(tmp_path):
     nxt["start_from"] = {"checkpoint": str(ckpt)}
     nxt["diagnostics"] = []
     from granflow.engine.simulation import Simulation
+    from granflow.engine.slot_simulation import SlotSimulation
 
     cfg = build(nxt)
+    # the short form runs as slots, on the engine the first run used
+    engine = SlotSimulation if cfg.contact is not None else Simulation
+    assert isinstance(first.sim, engine)
     with pytest.raises(ValueError, match="start_from|starts from"):
-        Simulation(cfg)  # the engine reads no files: the caller loads the checkpoint
-    sim = Simulation(cfg, start=checkpoint.load(ckpt))
+        engine(cfg)  # the engine reads no files: the caller loads the checkpoint
+    sim = engine(cfg, start=checkpoint.load(ckpt))
     assert sim.adopted_contacts and sim.adopted_walls
     assert sim.time == 0.0
     assert np.array_equal(sim.in_config_order(sim.state.pos),

@@ -71,7 +71,7 @@ def test_verbose_run_names_its_plugins_and_shows_the_traceback(tmp_path, capsys)
     out.write_text("someone else's file")  # refused before anything is compiled
     assert main(["run", "-v", str(CASE2), "-o", str(out)]) == 2
     got = capsys.readouterr()
-    assert "plugins used:" in got.out and "contact_model hooke: granflow==" in got.out
+    assert "plugins used:" in got.out and "submodel normal.hooke: granflow==" in got.out
     assert "kernel cache:" in got.out
     assert "Traceback" in got.err and got.err.rstrip().splitlines()[-1].startswith("error:")
     assert main(["run", str(CASE2), "-o", str(out)]) == 2

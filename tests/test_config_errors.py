@@ -114,7 +114,8 @@ def test_malformed_yaml(tmp_path):
 
 def test_set_override_and_bad_override(tmp_path):
     cfg = load_config(CONFIGS / "thesis" / "case2_head_on_tension.yaml", ["damping.0.beta_n=0.7"])
-    assert cfg.damping[0].beta_n == 0.7
+    assert cfg.as_written().damping[0].beta_n == 0.7  # the short form, as written
+    assert cfg.contact.damping.beta_n == 0.7  # and as the slots it runs as
     with pytest.raises(ConfigError) as info:
         load_config(CONFIGS / "thesis" / "case2_head_on_tension.yaml", ["particles.9.x=1"])
     assert "list index" in str(info.value)

@@ -157,7 +157,13 @@ def test_load_config_from_a_file_with_overrides(tmp_path, page):
 def test_a_whole_law_config_runs_and_says_what_needs_the_slot_engine():
     from tests.conftest import two_balls
 
-    sim = granflow.Simulation(granflow.load_config(two_balls(beta_n=0.3)))
+    raw = two_balls(beta_n=0.3)
+    # an option the slots cannot reproduce exactly keeps it on the whole-law engine
+    raw["contact_model"]["shear_dashpot_while_sliding"] = True
+    raw["damping"][0]["beta_s"] = 0.2
+    cfg = granflow.load_config(raw)
+    assert cfg.contact is None
+    sim = granflow.Simulation(cfg)
     sim.run()
     assert sim.velocities[0, 0] < 0 < sim.velocities[1, 0]  # they bounced
     assert sim.results().tables["collisions"]["e_n"].shape == (1,)

@@ -34,6 +34,8 @@ VOLATILE = [  # (pattern, replacement): what changes from one run to the next
     (re.compile(r"kernel (compiled|loaded from cache) in [0-9.]+ s( \(cached for next time\))?"),
      "kernel ready"),
     (re.compile(r"done: .*"), "done: ..."),
+    (re.compile(r"wall time [0-9.]+ s: .*"), "wall time ...: (split)"),
+    (re.compile(r"cost estimate: (.*?); about .*"), r"cost estimate: \1; about ..."),
     (re.compile(r"^ *\[#*\s*\].*ETA.*$"), "[progress]"),
 ]
 

@@ -12,13 +12,13 @@ SUBCOMMANDS = ("run", "validate", "schema", "plugins", "shear", "portrait", "ver
 
 
 def build_parser() -> argparse.ArgumentParser:
-    import granflow
+    from granflow._version import __version__
     from granflow.cli import verbosity
 
     parser = argparse.ArgumentParser(
         prog="granflow", description="granflow: plugin-driven DEM simulation of granular materials"
     )
-    parser.add_argument("--version", action="version", version=f"granflow {granflow.__version__}",
+    parser.add_argument("--version", action="version", version=f"granflow {__version__}",
                         help="print the version and exit")
     verbosity.add_arguments(parser, top=True)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND",

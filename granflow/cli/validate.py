@@ -41,11 +41,18 @@ def main(args) -> int:
 
 
 def _contact(cfg) -> str:
-    """The contact law in words: a whole law's kind, or the filled sub-model slots."""
+    """The contact law in words: a whole law's kind (and the slots it runs as, or why it runs
+    on the whole-law engine), or the filled sub-model slots."""
     if cfg.contact_model is not None:
-        return f"contact model '{cfg.contact_model.kind}'"
+        why = cfg._preset_note
+        return f"contact model '{cfg.contact_model.kind}'" + (
+            f"; on the whole-law engine: {why}" if why else "")
     from granflow.abi import SLOTS
 
     slots = [f"{s} '{getattr(cfg.contact, s).kind}'" for s in SLOTS
              if getattr(cfg.contact, s, None) is not None]
+    written = cfg.as_written()
+    if written.contact_model is not None:
+        return (f"contact model '{written.contact_model.kind}', run as slots: "
+                f"{', '.join(slots)}")
     return f"{cfg.dimension}D, contact slots: {', '.join(slots)}"

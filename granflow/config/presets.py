@@ -153,11 +153,12 @@ def whole_law_auto_dt(raw: dict) -> float:
     writes this value out."""
     import numpy as np
 
-    from granflow.config import validate
+    from granflow.config.schema import config_model
     from granflow.engine.simulation import set_mass_and_inertia
     from granflow.plugin_api.registry import get_registry
 
-    cfg = validate(copy.deepcopy(raw), preset=False)
+    # the schema alone (no preset, no loader: the loader calls this module)
+    cfg = config_model().model_validate(copy.deepcopy(raw))
     if not cfg.particles:
         raise ValueError("integration.dt: 'auto' is resolved from listed particles; with "
                          "generate or start_from give dt in seconds")

@@ -126,6 +126,7 @@ class SlotSimulation:
                              "loaded (granflow.io.checkpoint.load), as start=, or build the "
                              "run with granflow.experiment.build_simulation(cfg)")
         saved = restore if restore is not None else start
+        self._restore = restore
         self.cfg = cfg
         self.registry = reg = registry or get_registry()
         self.dim = dim = cfg.dimension
@@ -260,7 +261,8 @@ class SlotSimulation:
         index = {n: k for k, n in enumerate(self.material_names)}
         nr = 1 if dim == 2 else 3
         if saved is not None:
-            pa = saved.particle_arrays(index)
+            pa = saved.particle_arrays(index, resume_on="slots" if saved is self._restore
+                                       else None)
             return {**pa, "omg": np.asarray(pa["omg"], float).reshape(len(pa["rad"]), nr)}
         if cfg.generate is not None:
             from granflow.geometry.generate import generate
@@ -392,6 +394,30 @@ class SlotSimulation:
                     key = f"{slot}.{cls.name}"
                     hints[key] = min(hints.get(key, math.inf), float(h))
         return hints
+
+    def contact_duration(self, speed: float = 1.0) -> float | None:
+        """The shortest undamped contact duration (s) of the normal slot's closed form at the
+        approach speed ``speed`` (m/s) over the material pairs present (lightest and smallest
+        particles; ball-ball and ball-wall); None if the normal slot declares none."""
+        P = self.state.P
+        cls = self.submodels["normal"]
+        c0, c1 = self.coef_offsets[0]
+        used = sorted(set(P.mat.tolist()))
+        if not used:
+            return None
+        m_min = {m: float(P.mass[P.mat == m].min()) for m in used}
+        r_min = {m: float(P.rad[P.mat == m].min()) for m in used}
+        cases = [(a, b, False) for a in used for b in used]
+        cases += [(a, w, True) for a in used for w in sorted(set(self.state.W.mat.tolist()))]
+        best = None
+        for a, b, wall in cases:
+            table = self.state.tab.wcoef if wall else self.state.tab.coef
+            m = m_min[a] if wall else m_min[a] * m_min[b] / (m_min[a] + m_min[b])
+            r = r_min[a] if wall else r_min[a] * r_min[b] / (r_min[a] + r_min[b])
+            found = cls.analytic_collision(table[a, b, c0:c1], m, r, speed)
+            if found and found.get("t_c"):
+                best = found["t_c"] if best is None else min(best, found["t_c"])
+        return best
 
     def critical_timestep(self) -> float:
         """The smallest sub-model time-step hint (s): ``dt: auto`` is safety times this."""

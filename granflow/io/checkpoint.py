@@ -29,7 +29,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-import granflow
+from granflow._version import __version__
 from granflow.engine.constants import WALL_SEGMENT as K_WALL_SEGMENT
 from granflow.engine.layout import F_T, I_NPAIRS, I_NWPAIRS, I_REBUILD, I_STEP
 from granflow.io import plain
@@ -67,8 +67,15 @@ class Saved:
     def finished(self) -> bool:
         return bool(self.meta.get("finished", False))
 
-    def particle_arrays(self, material_index: dict[str, int]) -> dict[str, np.ndarray]:
-        """:func:`particle_arrays` of this checkpoint."""
+    def particle_arrays(self, material_index: dict[str, int],
+                        resume_on: str | None = None) -> dict[str, np.ndarray]:
+        """:func:`particle_arrays` of this checkpoint; ``resume_on`` ("slots" or
+        "whole-law"): the engine that is to resume it, refused first if it is the other."""
+        saved_by = self.meta.get("engine", "whole-law")
+        if resume_on is not None and saved_by != resume_on:
+            raise CheckpointError(f"{self.path}: saved by the {saved_by} engine; this config "
+                                  f"runs on the {resume_on} engine, which cannot resume it "
+                                  "(use it as a config's start_from instead)")
         return particle_arrays(self, material_index)
 
     def adopt(self, sim, full: bool) -> None:
@@ -112,7 +119,7 @@ def _write(sim, tmp: Path, finished: bool, output, run_id: str) -> None:
         g = f.create_group("checkpoint")
         a = g.attrs
         a["format"] = FORMAT
-        a["granflow_version"] = granflow.__version__
+        a["granflow_version"] = __version__
         a["created"] = time.strftime("%Y-%m-%dT%H:%M:%S%z")
         a["config_yaml"] = dump_yaml(sim.cfg)
         a["step"] = sim.step

@@ -36,7 +36,7 @@ import os
 import h5py
 import numpy as np
 
-import granflow
+from granflow._version import __version__
 
 VERSION = (1, 1)
 UNITS_MODULE_VERSION = (1, 0)
@@ -80,7 +80,7 @@ def write_metadata(f: h5py.File, author: str | None = None) -> None:
     g.require_group("author").attrs["name"] = author or _author()
     creator = g.require_group("creator")
     creator.attrs["name"] = "granflow"
-    creator.attrs["version"] = granflow.__version__
+    creator.attrs["version"] = __version__
     units = g.require_group("modules/units")
     units.attrs["version"] = np.array(UNITS_MODULE_VERSION, dtype=np.int32)
     units.attrs["system"] = "SI"

@@ -23,7 +23,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-import granflow
+from granflow._version import __version__
 from granflow.io import h5md
 from granflow.io.xdmf import describe_file, write_xdmf
 
@@ -35,7 +35,7 @@ class RunWriter:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.f = h5py.File(self.path, "w")
-        self.f.attrs["granflow_version"] = granflow.__version__
+        self.f.attrs["granflow_version"] = __version__
         self.f.attrs["config_yaml"] = config_yaml
         self.f.attrs["plugin_manifest"] = json.dumps(manifest)
         self.f.attrs["created"] = time.strftime("%Y-%m-%dT%H:%M:%S%z")

@@ -380,10 +380,10 @@ def _worker_state(ckpt: Path, out: Path) -> str:
 def _warm(cfg, echo) -> None:
     """Compile this config's kernel once per cache: the first worker to need it compiles under
     a file lock, the others wait and then load it from the cache."""
-    import granflow
+    from granflow._version import __version__
     from granflow.engine.codegen import cache_dir
 
-    sig = hashlib.sha256(warm_key(cfg, granflow.__version__).encode()).hexdigest()[:16]
+    sig = hashlib.sha256(warm_key(cfg, __version__).encode()).hexdigest()[:16]
     root = cache_dir()
     if sig in _WARM:
         return

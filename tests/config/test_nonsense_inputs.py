@@ -528,7 +528,8 @@ def test_cli_negative_set_index_exit_2():
 @pytest.mark.parametrize("config, text", [
     ("bed3d/pour.yaml", "valid (particles packed in a box, 1 walls, 3D, contact slots: normal "
                         "'hertz'"),
-    ("thesis/case1_friction_energy.yaml", "valid (1 particles, 1 walls, contact model 'hooke')"),
+    ("thesis/case1_friction_energy.yaml", "valid (1 particles, 1 walls, contact model 'hooke', run "
+     "as slots: normal 'hooke', damping 'viscous', tangential 'linear_history')"),
 ])
 def test_cli_validate_describes_both_engines_configs(config, text):
     """`granflow validate` of a slot-engine config once ended in an AttributeError."""

@@ -57,8 +57,8 @@ def test_fill_reaches_porosity_and_stops_by_the_ratio_criterion(filled):
     assert total == pytest.approx(-weight, rel=0.05)
     assert m["wall_forces.lid.f"] < 1e-3 * weight
     # and exactly (action = reaction): forces on the walls = weight - sum of resultants
-    assert st.wfrc[:, 1].sum() == pytest.approx(-weight - st.frc[:, 1].sum(), rel=1e-9)
-    assert st.wfrc[:, 0].sum() == pytest.approx(-st.frc[:, 0].sum(), abs=1e-9 * weight)
+    assert sim.wall_forces()[:, 1].sum() == pytest.approx(-weight - st.frc[:, 1].sum(), rel=1e-9)
+    assert sim.wall_forces()[:, 0].sum() == pytest.approx(-st.frc[:, 0].sum(), abs=1e-9 * weight)
     # every particle is still inside the vessel
     from granflow.geometry import polygon
 

@@ -70,7 +70,9 @@ def _content(path):
         f.visititems(lambda name, obj: out.__setitem__(name, obj[()])
                      if isinstance(obj, h5py.Dataset) else None)
         for k, v in f["summary"].attrs.items():
-            if k not in ("wall_seconds", "interrupted", "partial", "step"):
+            # wall-clock figures (wall_seconds, the time_* split) differ between any two runs
+            if (k not in ("wall_seconds", "interrupted", "partial", "step")
+                    and not k.startswith("time_")):
                 out[f"summary:{k}"] = v
     with h5py.File(checkpoint.path_for(path)) as f:
         g = f["checkpoint/state"]

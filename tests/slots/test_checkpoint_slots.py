@@ -64,7 +64,9 @@ def test_a_whole_law_checkpoint_does_not_resume_a_slot_config(tmp_path):
     from tests.conftest import build, two_balls
 
     out = tmp_path / "two.h5"
-    run_experiment(build(two_balls(duration=2e-5)), out, echo=lambda *a: None, progress=False)
+    # the config as written runs on the whole-law engine (the short form's written form)
+    run_experiment(build(two_balls(duration=2e-5)).as_written(), out, echo=lambda *a: None,
+                   progress=False)
     saved = checkpoint.load(checkpoint.path_for(out))
     from granflow.engine.slot_simulation import SlotSimulation
 

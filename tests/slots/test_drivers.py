@@ -72,9 +72,10 @@ def test_servo_lid_in_3d_holds_its_target_stress_on_a_sphere():
     floor: at rest the sphere's force on the lid is stress x the disk's area (0.1 %). The
     gain keeps both stability limits (servo.py): gain k_n dt / A = 0.004 and, through the
     contact dashpot c_n = 2.6 N s/m, gain c_n / A = 0.2."""
-    cfg = _floor_and_sphere([{"kind": "servo", "walls": ["lid"], "stress": 100.0,
-                              "direction": [0.0, 0.0, -1.0], "gain": 1e-4, "max_speed": 0.05}])
+    cfg = _floor_and_sphere([])  # the lid and its servo are added below
     raw = cfg.model_dump(mode="json", exclude_none=True)
+    raw["wall_drivers"] = [{"kind": "servo", "walls": ["lid"], "stress": 100.0,
+                            "direction": [0.0, 0.0, -1.0], "gain": 1e-4, "max_speed": 0.05}]
     raw["gravity"] = [0.0, 0.0, 0.0]
     raw["walls"].append({"id": "lid", "annulus": {"centre": [0, 0, 2 * R + 2e-4],
                                                   "normal": [0, 0, -1], "outer_radius": 0.02},
