@@ -158,7 +158,7 @@ def test_start_from_takes_the_contacts_and_continues_the_run(saved_bin):
     assert np.abs(a - b).max() <= 1e-9 * np.abs(a).max()
 
 
-def test_start_from_a_whole_law_checkpoint_takes_particles_and_walls(tmp_path):
+def test_start_from_a_whole_law_checkpoint_takes_particles_contacts_and_walls(tmp_path):
     cfg = validate(bin_config(integration={"dt": 2e-5, "duration": 0.002}))
     run_experiment(cfg.as_written(), tmp_path / "old.h5", echo=lambda *a: None,
                    progress=False)
@@ -169,7 +169,8 @@ def test_start_from_a_whole_law_checkpoint_takes_particles_and_walls(tmp_path):
     raw["start_from"] = {"checkpoint": str(tmp_path / "old.checkpoint.h5")}
     sim = build_simulation(validate(raw))
     assert isinstance(sim, SlotSimulation)
-    assert not sim.adopted_contacts and sim.adopted_walls
+    # the same law (hooke) written in the short form: the contacts come with their history
+    assert sim.adopted_contacts and sim.adopted_walls
     assert sim.time == 0.0
     np.testing.assert_array_equal(sim.state.P.pos, saved.state["pos"])
 
