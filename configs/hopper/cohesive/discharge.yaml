@@ -7,7 +7,7 @@
 #   granflow run configs/hopper/cohesive/discharge.yaml
 extends: _base.yaml
 title: "cohesive hopper: discharge, no vibration (Bo = 20)"
-start_from: {checkpoint: runs/hopper/cohesive/fill.checkpoint.h5}
+start_from: {checkpoint: ../../../runs/hopper/cohesive/fill.checkpoint.h5}
 domain: {sink_y: -0.1}
 events:
   - {at: 0.0, remove: [bottom]}
@@ -19,4 +19,4 @@ diagnostics:
                  [insert, right]],
      pictures: true}
   - {kind: pictures, every: 0.05, colour_by: layer, layers: 10}
-output: {path: runs/hopper/cohesive/discharge.h5}
+output: {path: ../../../runs/hopper/cohesive/discharge.h5}

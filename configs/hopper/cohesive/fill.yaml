@@ -27,4 +27,4 @@ diagnostics:
   - {kind: unbalanced, mode: mean, stop_below: 1.0e-2, min_time: 0.05, every: 1.0e-3}
   - {kind: wall_forces, walls: [vessel, insert, lid, bottom], every: 1.0e-3}
   - {kind: pictures, every: 0.05, colour_by: layer, layers: 10}
-output: {path: runs/hopper/cohesive/fill.h5}
+output: {path: ../../../runs/hopper/cohesive/fill.h5}

@@ -6,6 +6,6 @@ materials:
   powder: {k1: 5.0e6, k2: 1.0e7, kc: 0.0, ks: 1.0e7}
   wall: {k1: 5.0e6, k2: 1.0e7, kc: 0.0, ks: 1.0e7}
 contact_model: {f0: 2.086}
-start_from: {checkpoint: runs/hopper/cohesive/small/fill.checkpoint.h5}
+start_from: {checkpoint: ../../../../runs/hopper/cohesive/small/fill.checkpoint.h5}
 integration: {dt: 3.0e-6, duration: 1.0}
-output: {path: runs/hopper/cohesive/small/discharge.h5}
+output: {path: ../../../../runs/hopper/cohesive/small/discharge.h5}

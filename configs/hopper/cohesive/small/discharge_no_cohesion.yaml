@@ -3,4 +3,4 @@
 extends: discharge.yaml
 title: "small cohesive hopper: discharge without cohesion (Bo = 0)"
 contact_model: {f0: 0.0}
-output: {path: runs/hopper/cohesive/small/discharge_no_cohesion.h5}
+output: {path: ../../../../runs/hopper/cohesive/small/discharge_no_cohesion.h5}

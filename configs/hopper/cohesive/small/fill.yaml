@@ -11,4 +11,4 @@ materials:
   wall: {k1: 5.0e6, k2: 1.0e7, kc: 0.0, ks: 1.0e7}
 generate: {radius: {kind: uniform, lo: 0.012, hi: 0.018}, porosity: 0.24}
 integration: {dt: 3.0e-6, duration: 0.5}
-output: {path: runs/hopper/cohesive/small/fill.h5}
+output: {path: ../../../../runs/hopper/cohesive/small/fill.h5}
