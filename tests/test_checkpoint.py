@@ -122,6 +122,8 @@ def test_start_from_takes_particles_contacts_and_walls(tmp_path):
     ckpt = checkpoint.path_for(tmp_path / "fill.h5")
     nxt = bed_config(n=1, duration=0.001)
     nxt.pop("particles")
+    # a fixed dt (dt: auto with start_from keeps the short form on the whole-law engine)
+    nxt["integration"] = {**nxt["integration"], "dt": first.sim.dt}
     nxt["start_from"] = {"checkpoint": str(ckpt)}
     nxt["diagnostics"] = []
     from granflow.engine.simulation import Simulation

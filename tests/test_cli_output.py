@@ -44,7 +44,8 @@ def test_run_writes_documented_hdf5(tmp_path, capsys):
     assert "[PASS]" in text
     with h5py.File(out) as f:
         stored = yaml.safe_load(f.attrs["config_yaml"])
-        assert stored["damping"][0]["beta_n"] == 0.2  # the resolved config, overrides included
+        # the resolved config, overrides included, as it ran: the short form's slots
+        assert stored["contact"]["damping"]["beta_n"] == 0.2
         manifest = json.loads(f.attrs["plugin_manifest"])
         assert {"kind": "contact_model", "name": "hooke"}.items() <= manifest[0].items() or any(
             m["name"] == "hooke" for m in manifest)

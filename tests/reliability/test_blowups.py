@@ -17,6 +17,7 @@ from granflow.config import validate
 from granflow.engine import health
 from granflow.engine.simulation import Simulation
 from granflow.engine.slot_simulation import SlotSimulation
+from granflow.io.snapshots import snapshot_count
 from tests.conftest import two_balls
 from tests.reliability._cli import assert_ended, granflow, write_config
 from tests.slots.test_engine2d_parity import as_slots
@@ -76,7 +77,7 @@ def test_forced_unstable_run_stops_with_a_report_and_keeps_its_output(ten_times,
         assert "RunUnstable" in summary["failed"] and summary["step"] == step
         ke = f["timeseries/history/kinetic_energy"][()]
         assert 0 < len(ke) <= step // 10 + 1 and np.isfinite(ke[0])
-        assert len(f["snapshots"]) >= 1
+        assert snapshot_count(f) >= 1
 
 
 NAN_PLUGIN = '''

@@ -73,8 +73,11 @@ def test_fill_per_seed_then_the_runs_from_it(tmp_path):
         cfg = yaml.safe_load(saved.meta["config_yaml"])
         assert cfg["start_from"]["checkpoint"].endswith(f"{run.fill}/run.checkpoint.h5")
         starts.setdefault(run.fill, []).append(run.run_id)
-    fill_pos = [checkpoint.load(plan.directory / f.run_id / "run.checkpoint.h5").state["pos"]
-                for f in plan.fills]
+    def saved_pos(path):
+        state = checkpoint.load(path).state  # either engine's layout
+        return state["P"]["pos"] if "P" in state else state["pos"]
+
+    fill_pos = [saved_pos(plan.directory / f.run_id / "run.checkpoint.h5") for f in plan.fills]
     assert not np.allclose(fill_pos[0], fill_pos[1])
     assert {k: len(v) for k, v in starts.items()} == {f.run_id: 2 for f in plan.fills}
     # the floor is gone: disks of every run fall through (3-6 of the 12 within 0.15 s)
