@@ -411,7 +411,9 @@ def validate(raw: dict, source: str = "config", preset: bool = True):
         cfg._preset_note = str(exc)
         return cfg
     try:
-        slots = _validate(translated, source, checks=False)  # checks: on the written form
+        # the cross-section checks (overlaps, placement, check expressions) were made on the
+        # written form: the translation changes neither bodies nor walls nor checks
+        slots = _validate(translated, source, cross_checks=False)
     except ConfigError as exc:
         cfg._preset_note = ("its translation into slots is not valid: "
                             + "; ".join(exc.problems))
@@ -420,7 +422,7 @@ def validate(raw: dict, source: str = "config", preset: bool = True):
     return slots
 
 
-def _validate(raw: dict, source: str, checks: bool = True):
+def _validate(raw: dict, source: str, cross_checks: bool = True):
     model = config_model()
     try:
         cfg = model.model_validate(raw)
@@ -432,8 +434,10 @@ def _validate(raw: dict, source: str, checks: bool = True):
         if missing and missing not in problems:
             problems.append(missing)
         raise ConfigError(problems, source) from None
+    if not cross_checks:
+        return cfg
     problems = (check_initial_overlaps(cfg) + placement_problems(cfg)
-                + (check_problems(cfg, get_registry()) if checks else []))
+                + check_problems(cfg, get_registry()))
     if problems:
         raise ConfigError(problems, source)
     return cfg

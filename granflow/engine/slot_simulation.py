@@ -126,7 +126,6 @@ class SlotSimulation:
                              "loaded (granflow.io.checkpoint.load), as start=, or build the "
                              "run with granflow.experiment.build_simulation(cfg)")
         saved = restore if restore is not None else start
-        self._restore = restore
         self.cfg = cfg
         self.registry = reg = registry or get_registry()
         self.dim = dim = cfg.dimension
@@ -180,7 +179,7 @@ class SlotSimulation:
             forces=forces,
             coef_offsets=self.coef_offsets, hist_offsets=self.hist_offsets)
         self.generation = None  # the PackResult (3D) or GenerationResult (2D), if any
-        particles = self._particle_arrays(saved)
+        particles = self._particle_arrays(saved, resume=restore is not None)
         n = len(particles["rad"])
         self.state = SlotState(n, len(rows), dim, self.hist_width, energy,
                                len(self.material_names), self.coef_width,
@@ -252,7 +251,7 @@ class SlotSimulation:
         self.coef_width = c0
         self.hist_width = h0
 
-    def _particle_arrays(self, saved=None) -> dict[str, np.ndarray]:
+    def _particle_arrays(self, saved=None, resume: bool = False) -> dict[str, np.ndarray]:
         """Positions, velocities, spins, radii, materials and fixity bits from the config's
         particle list, its packing (3D), its generation (2D) or a saved state (in its slot
         order)."""
@@ -261,8 +260,7 @@ class SlotSimulation:
         index = {n: k for k, n in enumerate(self.material_names)}
         nr = 1 if dim == 2 else 3
         if saved is not None:
-            pa = saved.particle_arrays(index, resume_on="slots" if saved is self._restore
-                                       else None)
+            pa = saved.particle_arrays(index, resume_on="slots" if resume else None)
             return {**pa, "omg": np.asarray(pa["omg"], float).reshape(len(pa["rad"]), nr)}
         if cfg.generate is not None:
             from granflow.geometry.generate import generate
@@ -370,25 +368,31 @@ class SlotSimulation:
             c = cls.pack(p)
             st.pdc[k, : len(c)] = c
 
-    def timestep_hints(self) -> dict[str, float]:
-        """The smallest time-step hint (s) of each sub-model over the material pairs present
-        (lightest and smallest particles of each material), ball-ball and ball-wall."""
+    def _worst_pairs(self):
+        """(coefficient table, material a, material b, m_eff, r_eff) of every material pair
+        present, ball-ball and ball-wall, for the lightest and smallest particles of each
+        material (the worst case of time steps and contact durations)."""
         P = self.state.P
-        hints: dict[str, float] = {}
         used = sorted(set(P.mat.tolist()))
         m_min = {m: float(P.mass[P.mat == m].min()) for m in used}
         r_min = {m: float(P.rad[P.mat == m].min()) for m in used}
-        wall_mats = sorted(set(self.state.W.mat.tolist()))
-        cases = [(a, b, False) for a in used for b in used]
-        cases += [(a, w, True) for a in used for w in wall_mats]
+        tab = self.state.tab
+        for a in used:
+            for b in used:
+                yield (tab.coef, a, b, m_min[a] * m_min[b] / (m_min[a] + m_min[b]),
+                       r_min[a] * r_min[b] / (r_min[a] + r_min[b]))
+            for w in sorted(set(self.state.W.mat.tolist())):
+                yield tab.wcoef, a, w, m_min[a], r_min[a]
+
+    def timestep_hints(self) -> dict[str, float]:
+        """The smallest time-step hint (s) of each sub-model over the material pairs present
+        (lightest and smallest particles of each material), ball-ball and ball-wall."""
+        hints: dict[str, float] = {}
         for slot, (c0, c1) in zip(SLOTS, self.coef_offsets, strict=True):
             cls = self.submodels.get(slot)
             if cls is None:
                 continue
-            for a, b, wall in cases:
-                table = self.state.tab.wcoef if wall else self.state.tab.coef
-                m = m_min[a] if wall else m_min[a] * m_min[b] / (m_min[a] + m_min[b])
-                r = r_min[a] if wall else r_min[a] * r_min[b] / (r_min[a] + r_min[b])
+            for table, a, b, m, r in self._worst_pairs():
                 h = cls.timestep_hint(table[a, b, c0:c1], m, r)
                 if h is not None and h > 0:
                     key = f"{slot}.{cls.name}"
@@ -399,25 +403,14 @@ class SlotSimulation:
         """The shortest undamped contact duration (s) of the normal slot's closed form at the
         approach speed ``speed`` (m/s) over the material pairs present (lightest and smallest
         particles; ball-ball and ball-wall); None if the normal slot declares none."""
-        P = self.state.P
         cls = self.submodels["normal"]
         c0, c1 = self.coef_offsets[0]
-        used = sorted(set(P.mat.tolist()))
-        if not used:
-            return None
-        m_min = {m: float(P.mass[P.mat == m].min()) for m in used}
-        r_min = {m: float(P.rad[P.mat == m].min()) for m in used}
-        cases = [(a, b, False) for a in used for b in used]
-        cases += [(a, w, True) for a in used for w in sorted(set(self.state.W.mat.tolist()))]
-        best = None
-        for a, b, wall in cases:
-            table = self.state.tab.wcoef if wall else self.state.tab.coef
-            m = m_min[a] if wall else m_min[a] * m_min[b] / (m_min[a] + m_min[b])
-            r = r_min[a] if wall else r_min[a] * r_min[b] / (r_min[a] + r_min[b])
+        durations = []
+        for table, a, b, m, r in self._worst_pairs():
             found = cls.analytic_collision(table[a, b, c0:c1], m, r, speed)
             if found and found.get("t_c"):
-                best = found["t_c"] if best is None else min(best, found["t_c"])
-        return best
+                durations.append(found["t_c"])
+        return min(durations) if durations else None
 
     def critical_timestep(self) -> float:
         """The smallest sub-model time-step hint (s): ``dt: auto`` is safety times this."""

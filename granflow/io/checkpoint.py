@@ -354,8 +354,7 @@ def _adopt_slots(sim, saved: Saved) -> None:
     sim.adopted_contacts = same_law
     if same_law:
         st.pairs = _slot_buffer(st.pairs, saved.state["pairs"], _SLOT_PAIR_KEEP)
-        st.spairs = st.pairs._replace(**{k: np.zeros_like(a)
-                                         for k, a in st.pairs._asdict().items()})
+        st.spairs = _zeros_like(st.pairs)
         st.S.i[I_NPAIRS] = S_old["i"][I_NPAIRS]
     same_walls = (json.loads(saved.meta["segment_wall"]) == sim.wall_ids
                   and np.array_equal(saved.state["W"]["kind"], st.W.kind))
@@ -364,8 +363,7 @@ def _adopt_slots(sim, saved: Saved) -> None:
         st.W.geo[:] = saved.state["W"]["geo"]
         if same_law:
             st.wpairs = _slot_buffer(st.wpairs, saved.state["wpairs"], _SLOT_WPAIR_KEEP)
-            st.swpairs = st.wpairs._replace(**{k: np.zeros_like(a)
-                                               for k, a in st.wpairs._asdict().items()})
+            st.swpairs = _zeros_like(st.wpairs)
             st.S.i[I_NWPAIRS] = S_old["i"][I_NWPAIRS]
     _start_clock(sim, S_old["f"][F_T])
 
@@ -399,14 +397,12 @@ def _adopt_whole_law_walls(sim, saved: Saved) -> None:
     if cols is not None:
         n = int(saved.state["sim_i"][I_NPAIRS])
         st.pairs = _from_whole_law(st.pairs, saved.state["pairs"], n, cols, "j")
-        st.spairs = st.pairs._replace(**{k: np.zeros_like(a)
-                                         for k, a in st.pairs._asdict().items()})
+        st.spairs = _zeros_like(st.pairs)
         st.S.i[I_NPAIRS] = n
         if same_walls:
             nw = int(saved.state["sim_i"][I_NWPAIRS])
             st.wpairs = _from_whole_law(st.wpairs, saved.state["wpairs"], nw, cols, "w")
-            st.swpairs = st.wpairs._replace(**{k: np.zeros_like(a)
-                                               for k, a in st.wpairs._asdict().items()})
+            st.swpairs = _zeros_like(st.wpairs)
             st.S.i[I_NWPAIRS] = nw
     _start_clock(sim, saved.state["sim_f"][F_T])
 
@@ -451,6 +447,11 @@ def _from_whole_law(cur, saved: dict, n: int, cols: list[int | None], second: st
         if c is not None:
             out["hist"][:n, k] = hist[:, c]
     return cur._replace(**out)
+
+
+def _zeros_like(buf):
+    """A slot-engine contact buffer's scratch twin: the same fields and shapes, zero."""
+    return buf._replace(**{k: np.zeros_like(a) for k, a in buf._asdict().items()})
 
 
 def _slot_buffer(cur, saved: dict, keep: tuple[str, ...]):

@@ -26,28 +26,19 @@ import math
 from typing import Literal
 
 import numpy as np
+from granflow_plugins.normal.hertz_pfc import PfcHertzMaterial, pfc_pair
 from numba import njit
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from granflow.laws.shear_spring import incremental_coulomb
-from granflow.plugin_api import ContactModel, ContactModelParams, FiniteFloat, HistoryField
+from granflow.plugin_api import ContactModel, ContactModelParams, HistoryField
 
 G, NU, RFAC, COULOMB_WITH_DASHPOT, DAMP_WHILE_SLIDING, SHEAR_SCALING = range(6)
 H_FS, H_KS = range(2)
 
 
-class HertzMaterial(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
-    shear_modulus: FiniteFloat = Field(gt=0, description="shear modulus G",
-                                 json_schema_extra={"unit": "Pa"})
-    poisson_ratio: FiniteFloat = Field(ge=0, lt=0.5, description="Poisson's ratio nu",
-                                 json_schema_extra={"unit": "1"})
-    kn_dt: FiniteFloat | None = Field(
-        None, gt=0, description="particle stiffness for PFC's automatic t_crit = sqrt(m/k) only "
-        "(Hertz has no fixed stiffness: give the tangent stiffness 3/2 K_n at the largest "
-        "expected overlap); default: that of R~ = 1 m at delta = 1e-3 R~, conservative for "
-        "smaller particles",
-        json_schema_extra={"unit": "N/m"})
+# the material keys and the pair mixing are those of the slot form (normal.hertz_pfc)
+HertzMaterial = PfcHertzMaterial
 
 
 class HertzParams(ContactModelParams):
@@ -111,16 +102,12 @@ class Hertz(ContactModel):
     tangential_force = tangential_force
 
     @classmethod
-    def pack(cls, params: HertzParams, mat_i: HertzMaterial, mat_j: HertzMaterial, wall: bool):
-        if wall and params.wall_properties == "ball":
-            g, nu = mat_i.shear_modulus, mat_i.poisson_ratio
-        else:
-            g = 0.5 * (mat_i.shear_modulus + mat_j.shear_modulus)
-            nu = 0.5 * (mat_i.poisson_ratio + mat_j.poisson_ratio)
-        # the engine passes r_eff = R_i R_j/(R_i + R_j) (ball-wall: R_ball); R~ = 2 r_eff / r_eff
-        return np.array([g, nu, 1.0 if wall else 2.0, float(params.coulomb_with_dashpot),
-                         float(params.shear_dashpot_while_sliding),
-                         float(params.shear_force_scaling)])
+    def pack(cls, params: HertzParams, mat_i: PfcHertzMaterial, mat_j: PfcHertzMaterial,
+             wall: bool):
+        return np.concatenate([pfc_pair(params, mat_i, mat_j, wall),
+                               [float(params.coulomb_with_dashpot),
+                                float(params.shear_dashpot_while_sliding),
+                                float(params.shear_force_scaling)]])
 
     @classmethod
     def analytic_collision(cls, coeff, m_eff, r_eff, speed):

@@ -33,8 +33,10 @@ class PfcHertzMaterial(BaseModel):
     poisson_ratio: FiniteFloat = Field(ge=0, lt=0.5, description="Poisson's ratio nu",
                                        json_schema_extra={"unit": "1"})
     kn_dt: FiniteFloat | None = Field(
-        None, gt=0, description="particle stiffness of PFC's t_crit = sqrt(m/k), as the "
-        "whole-law hertz reads it (the slot engine's dt: auto uses the time-step hints)",
+        None, gt=0, description="particle stiffness for PFC's automatic t_crit = sqrt(m/k) only "
+        "(Hertz has no fixed stiffness: give the tangent stiffness 3/2 K_n at the largest "
+        "expected overlap); default: that of R~ = 1 m at delta = 1e-3 R~, conservative for "
+        "smaller particles; the slot engine's dt: auto uses the time-step hints instead",
         json_schema_extra={"unit": "N/m"})
 
 
