@@ -56,6 +56,7 @@ def granflow_diagnostics():
 
 @hookimpl
 def granflow_submodels():
+    from granflow_plugins.contact_damping.dashpots import Dashpots
     from granflow_plugins.contact_damping.mass_viscous import MassViscousSlot
     from granflow_plugins.contact_damping.tsuji import Tsuji
     from granflow_plugins.contact_damping.viscoelastic import Viscoelastic
@@ -75,4 +76,4 @@ def granflow_submodels():
 
     return [HookeNormal, HertzNormal, PfcHertzNormal, HystereticNormal, LudingNormal,
             ViscousSlot, MassViscousSlot, Viscoelastic, Tsuji, LinearHistory, PfcHertzTangential,
-            Mindlin, Epsd, RollingSds, TwistingSds, Marshall]
+            Mindlin, Epsd, RollingSds, TwistingSds, Marshall, Dashpots]

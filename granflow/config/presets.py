@@ -45,6 +45,25 @@ def no_slot_equivalent(option: str, value: Any, why: str) -> ValueError:
                       "on the whole-law engine or give the law as slots (`contact:`)")
 
 
+class ThirdPartyWholeLaw(ValueError):
+    """A ``contact_model`` kind that is not one of granflow's built-in whole laws: the slot
+    engine cannot run it and the whole-law engine is retired, so the config is refused."""
+
+    def __init__(self, kind: Any):
+        from granflow.abi import ABI_VERSION
+
+        super().__init__(
+            f"contact_model.kind: {kind!r} is not a built-in whole law (the short form "
+            f"translates {', '.join(sorted(LAWS))}); a third-party whole-law contact model "
+            "(a ContactModel plugin) no longer runs: the whole-law engine is retired. Port it "
+            "to sub-model slots: a granflow.plugin_api.SubModel with slot = 'normal' (or a "
+            "composite of slots), abi_version = granflow.abi.ABI_VERSION "
+            f"({ABI_VERSION}) and a kernel(g, c, h, out), published by a granflow_submodels "
+            "hook (`granflow new-plugin NAME --slot normal` writes a skeleton; "
+            "docs/writing-a-contact-model.md), then give the law as "
+            "`contact: {normal: {kind: ...}, tangential: {kind: linear_history}}`")
+
+
 @dataclass(frozen=True)
 class _Law:
     """How one built-in whole law maps onto slots."""
@@ -71,10 +90,13 @@ def slots_from_whole_law(raw: dict) -> dict:
     """The raw config ``raw`` (2D, ``contact_model`` + ``damping``) with its law as slots.
 
     Returns a new dict (``raw`` is not changed): ``contact_model`` replaced by ``contact``,
-    the materials' ``ks`` renamed ``kt``, the contact-scope damping (at most one: ``viscous``
-    or ``mass_viscous``) moved into the ``damping`` slot, particle-scope dampings left in
-    ``damping:``, ``integration.dt: auto`` resolved to the whole-law engine's value (s), so
-    both engines step alike. Raises ``ValueError`` for what has no exact slot equivalent.
+    the materials' ``ks`` renamed ``kt``, the contact-scope dampings (``viscous``,
+    ``mass_viscous``; several become one ``dashpots`` slot) moved into the ``damping`` slot,
+    particle-scope dampings left in ``damping:``, and with ``integration.dt: auto`` each
+    material's particle stiffness written into ``integration.particle_stiffness``, so the
+    slot engine finds the whole-law engine's dt (PFC's t_crit) and both engines step alike.
+    Raises ``ValueError`` for what has no exact slot equivalent (``ThirdPartyWholeLaw`` for a
+    contact model that is not a built-in whole law).
     """
     if not isinstance(raw, dict):
         raise ValueError(f"a config must be a mapping (got {type(raw).__name__})")
@@ -92,22 +114,15 @@ def slots_from_whole_law(raw: dict) -> dict:
         raise ValueError(f"contact_model: must be a mapping with a kind (got {cm!r})")
     kind = cm.get("kind")
     if kind not in LAWS:
-        raise ValueError(f"contact_model.kind: {kind!r} is not a built-in whole law; the preset "
-                         f"translates {', '.join(sorted(LAWS))}, and a third-party contact "
-                         "model has no slot equivalent: give its law as sub-model slots "
-                         "(`contact:`)")
+        raise ThirdPartyWholeLaw(kind)
     law = LAWS[kind]
     params = law.Params.model_validate(cm)
-    dash, dash_params, particle = _split_damping(out.get("damping", []))
-    tangential_dashpot = dash is not None and _tangential_rate(dash, dash_params) > 0.0
-    normal_dashpot = dash is not None and _normal_rate(dash, dash_params) > 0.0
-
-    if params.shear_dashpot_while_sliding and tangential_dashpot:
-        raise no_slot_equivalent(
-            "contact_model.shear_dashpot_while_sliding", True,
-            "linear_history caps the spring and drops the shear dashpot while sliding (cap: "
-            "spring) or caps spring plus dashpot together (cap: total); it cannot cap the "
-            "spring alone and keep the dashpot on top")
+    dashpots, particle = _split_damping(out.get("damping", []))
+    tangential_dashpot = any(_tangential_rate(k, p) > 0.0 for k, p in dashpots)
+    normal_dashpot = any(_normal_rate(k, p) > 0.0 for k, p in dashpots)
+    # the whole law limits the spring alone; shear_dashpot_while_sliding keeps its dashpot on
+    cap = ("spring_keep_dashpot" if params.shear_dashpot_while_sliding and tangential_dashpot
+           else "spring")
     fn_crit = "elastic"
     if params.coulomb_with_dashpot and normal_dashpot:
         if law.normal_sets_fn_crit:
@@ -117,7 +132,7 @@ def slots_from_whole_law(raw: dict) -> dict:
                 "force above the adhesive limit without the dashpot")
         # the whole law limits friction by max(F_n + F_d, 0); where the total cannot pull
         # (a law without tension, a notension dashpot) that is |F_n + F_d| (fn_crit: total)
-        pulls = law.may_pull(params) or not dash_params.notension
+        pulls = law.may_pull(params) or not all(p.notension for _, p in dashpots)
         fn_crit = "total_positive" if pulls else "total"
 
     normal_kind = "hertz_pfc" if kind == "hertz" else kind
@@ -125,83 +140,61 @@ def slots_from_whole_law(raw: dict) -> dict:
         "normal": {"kind": normal_kind, **{k: getattr(params, k) for k in law.normal_options
                                            if getattr(params, k) is not None}},
     }
-    if dash is not None:
-        contact["damping"] = _damping_slot(dash, dash_params)
+    if dashpots:
+        contact["damping"] = _damping_slot(dashpots)
     if kind == "hertz":
-        contact["tangential"] = {"kind": "hertz_pfc", "cap": "spring",
+        contact["tangential"] = {"kind": "hertz_pfc", "cap": cap,
                                  "wall_properties": params.wall_properties,
                                  "shear_force_scaling": params.shear_force_scaling}
     else:
-        contact["tangential"] = {"kind": "linear_history", "cap": "spring"}
+        contact["tangential"] = {"kind": "linear_history", "cap": cap}
     if params.rolling_friction > 0.0:
         contact["rolling"] = {"kind": "epsd", "mu_r": params.rolling_friction}
     contact.update(fn_crit=fn_crit, lever_arm="radius", friction_rule=params.friction_rule)
 
     integration = out.get("integration")
     if isinstance(integration, dict) and integration.get("dt", "auto") == "auto":
-        out["integration"] = {**integration, "dt": whole_law_auto_dt(raw)}
+        out["integration"] = {**integration, "particle_stiffness": particle_stiffness(raw)}
     out["contact"] = contact
     out["damping"] = particle
     out["materials"] = _renamed_materials(out.get("materials", {}))
     return out
 
 
-def whole_law_auto_dt(raw: dict) -> float:
-    """The time step (s) ``dt: auto`` gives on the whole-law engine: safety * min over the
-    particles of sqrt(m / k_particle) (PFC's t_crit, ``Simulation.critical_timestep``). The
-    slot engine's ``dt: auto`` uses the sub-models' time-step hints instead, so the preset
-    writes this value out."""
-    import numpy as np
-
+def particle_stiffness(raw: dict) -> dict[str, float]:
+    """Each material's particle stiffness (N/m) under the config's whole law
+    (``ContactModel.particle_stiffness``): what PFC's t_crit = min over particles of
+    sqrt(m / k) reads. The preset writes it into ``integration.particle_stiffness``, so the
+    slot engine resolves ``dt: auto`` as the whole-law engine did, once the particles exist
+    (listed, generated or from ``start_from``; ``granflow.engine.timestep``)."""
     from granflow.config.schema import config_model
-    from granflow.engine.simulation import set_mass_and_inertia
     from granflow.plugin_api.registry import get_registry
 
     # the schema alone (no preset, no loader: the loader calls this module)
     cfg = config_model().model_validate(copy.deepcopy(raw))
-    if not cfg.particles:
-        raise ValueError("integration.dt: 'auto' is resolved from listed particles; with "
-                         "generate or start_from give dt in seconds")
     law = get_registry().get("contact_model", cfg.contact_model.kind)
-    names = list(cfg.materials)
-    index = {n: k for k, n in enumerate(names)}
-    rad = np.array([p.radius for p in cfg.particles])
-    mat = np.array([index[p.material] for p in cfg.particles], np.int64)
-    mass = np.zeros(len(rad))
-    inertia = np.zeros(len(rad))
-    set_mass_and_inertia(cfg, names, rad, mat, mass, inertia)
-    k = np.array([law.particle_stiffness(law.MaterialParams.model_validate(
-        cfg.materials[n].model_extra or {})) for n in names])
-    return float(cfg.integration.safety * float(np.min(np.sqrt(mass / k[mat]))))
+    return {n: float(law.particle_stiffness(law.MaterialParams.model_validate(
+        m.model_extra or {}))) for n, m in cfg.materials.items()}
 
 
-def _split_damping(entries) -> tuple[str | None, BaseModel | None, list]:
-    """(kind, params) of the one contact-scope damping (or None), and the particle-scope
+def _split_damping(entries) -> tuple[list[tuple[str, BaseModel]], list]:
+    """(kind, params) of each contact-scope damping, in order, and the particle-scope
     entries, unchanged."""
     if not isinstance(entries, list):
         raise ValueError(f"damping: must be a list (got {entries!r})")
-    contact: list[tuple[int, str, BaseModel]] = []
+    contact: list[tuple[str, BaseModel]] = []
     particle: list = []
     for k, d in enumerate(entries):
         kind = d.get("kind") if isinstance(d, dict) else None
         if kind in CONTACT_DAMPINGS:
-            contact.append((k, kind, CONTACT_DAMPINGS[kind].model_validate(d)))
+            contact.append((kind, CONTACT_DAMPINGS[kind].model_validate(d)))
         elif kind in PARTICLE_DAMPINGS or _scope(kind) != "contact":
             particle.append(d)  # unknown kinds too: validation names them
         else:
             raise ValueError(f"damping.{k}.kind: {kind!r} is a third-party contact-scope "
                              "damping with no slot equivalent; give the law as slots "
                              "(`contact:`) with a damping sub-model")
-    if len(contact) > 1:
-        where = ", ".join(f"damping.{k} ({kind})" for k, kind, _ in contact)
-        raise no_slot_equivalent(
-            "damping", [kind for _, kind, _ in contact],
-            f"{where}: the whole law sums several contact dashpots, the slot engine has one "
-            "damping slot")
-    if contact:
-        _, kind, p = contact[0]
-        return kind, p, particle
-    return None, None, particle
+    return contact, particle
 
 
 def _scope(kind) -> str | None:
@@ -213,7 +206,15 @@ def _scope(kind) -> str | None:
     return None if cls is None else cls.scope
 
 
-def _damping_slot(kind: str, p: BaseModel) -> dict:
+def _damping_slot(dashpots: list[tuple[str, BaseModel]]) -> dict:
+    """The damping slot of the contact-scope dampings: one as itself, several as
+    ``dashpots`` (summed in their order, as the whole-law engine sums them)."""
+    if len(dashpots) > 1:
+        return {"kind": "dashpots", "terms": [
+            {"kind": kind, "normal": _normal_rate(kind, p),
+             "tangential": _tangential_rate(kind, p), "notension": p.notension}
+            for kind, p in dashpots]}
+    kind, p = dashpots[0]
     if kind == "viscous":
         return {"kind": "viscous", "beta_n": p.beta_n, "beta_t": p.beta_s,
                 "notension": p.notension}

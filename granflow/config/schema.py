@@ -220,6 +220,10 @@ class Integration(Strict):
     skin: FiniteFloat | None = Field(None, gt=0, description="Verlet skin (m); default 0.2 * r_min")
     allow_unstable_dt: bool = Field(False, description="run a fixed dt above the stability "
                                     "limit instead of refusing it (docs/reliability.md)")
+    particle_stiffness: dict[str, Annotated[FiniteFloat, Field(gt=0)]] | None = Field(
+        None, description="per material, the particle stiffness k (N/m) of PFC's t_crit = min "
+        "over particles of sqrt(m / k): dt: auto is then safety * t_crit (the whole-law rule, "
+        "written by the short form's preset) instead of the sub-models' time-step hints")
 
     @field_validator("dt")
     @classmethod

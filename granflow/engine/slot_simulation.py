@@ -24,6 +24,7 @@ from granflow.engine.simulation import (
     step_count,
 )
 from granflow.engine.slot_state import SlotState
+from granflow.engine.timestep import pfc_critical_timestep
 from granflow.geometry.mesh import mesh_triangles
 from granflow.laws.mixing import combine_friction
 from granflow.plugin_api.registry import Registry, get_registry
@@ -413,7 +414,11 @@ class SlotSimulation:
         return min(durations) if durations else None
 
     def critical_timestep(self) -> float:
-        """The smallest sub-model time-step hint (s): ``dt: auto`` is safety times this."""
+        """The smallest sub-model time-step hint (s): ``dt: auto`` is safety times this; with
+        ``integration.particle_stiffness`` (the short form's preset), PFC's t_crit instead."""
+        if self.cfg.integration.particle_stiffness is not None:
+            return pfc_critical_timestep(self.cfg.integration.particle_stiffness,
+                                         self.material_names, self.state.P)
         hints = self.timestep_hints()
         if not hints:
             raise ValueError("dt: auto needs a sub-model with a time-step hint; give "

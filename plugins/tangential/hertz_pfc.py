@@ -18,7 +18,12 @@ from typing import Literal
 import numpy as np
 from granflow_plugins.normal.hertz_pfc import NU, RFAC, PfcHertzMaterial, pfc_pair
 from granflow_plugins.normal.hertz_pfc import G as G_MOD
-from granflow_plugins.tangential.linear_history import coulomb_spring
+from granflow_plugins.tangential.linear_history import (
+    CAP_DESCRIPTION,
+    CapKind,
+    cap_code,
+    coulomb_spring,
+)
 from numba import njit
 from pydantic import Field
 
@@ -26,7 +31,7 @@ from granflow.abi import ABI_VERSION, G_R_EFF, O_FN, O_W_SLIP
 from granflow.plugin_api import HistoryColumn, PluginParams, SubModel, plane_vector
 
 SCALING = 3
-CAP_TOTAL = 4
+CAP = 4
 H_KS = 2  # the last step's k_s, after the force vector (columns 0, 1)
 
 
@@ -38,9 +43,7 @@ class PfcHertzTangentialParams(PluginParams):
     shear_force_scaling: bool = Field(
         True, description="when k_s drops, scale the stored shear force by k_s,new/k_s,old "
         "(the loss booked as slip); false: exactly PFC")
-    cap: Literal["spring", "total"] = Field(
-        "spring", description="what the Coulomb limit acts on: spring (PFC: the dashpot off "
-        "while sliding) or total (spring + dashpot)")
+    cap: CapKind = Field("spring", description=CAP_DESCRIPTION)
 
 
 @njit
@@ -63,7 +66,7 @@ def kernel(g, c, h, out):
         h[0] = s1
         h[1] = s2
     h[H_KS] = ks
-    coulomb_spring(g, out, h, ks, c[CAP_TOTAL] != 0.0, 0.0, 1.0 / ks if ks > 0.0 else 0.0)
+    coulomb_spring(g, out, h, ks, c[CAP], 0.0, 1.0 / ks if ks > 0.0 else 0.0)
 
 
 class PfcHertzTangential(SubModel):
@@ -84,4 +87,4 @@ class PfcHertzTangential(SubModel):
     @classmethod
     def pack(cls, params, mat_i, mat_j, wall):
         return np.concatenate([pfc_pair(params, mat_i, mat_j, wall),
-                               [float(params.shear_force_scaling), float(params.cap == "total")]])
+                               [float(params.shear_force_scaling), cap_code(params.cap)]])

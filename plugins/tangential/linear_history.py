@@ -6,7 +6,9 @@
 k_t = k_i k_j / (k_i + k_j) from the particles' ``kt``; eta_t = the damping slot's proposal
 (eta_t + 2 beta_t sqrt(m_eff k_t)) + ``x_gamma_t`` eta_n. ``cap: total`` (LAMMPS) limits spring
 plus dashpot and keeps the spring at the limit minus the dashpot; ``cap: spring`` (PFC) limits
-the spring alone and switches the dashpot off while sliding. The plastic part of each step's
+the spring alone and switches the dashpot off while sliding; ``cap: spring_keep_dashpot`` limits
+the spring alone and keeps the dashpot on top while sliding (PFC's and the whole-law laws'
+``shear_dashpot_while_sliding: true``). The plastic part of each step's
 motion times the step's mean spring force is booked as slip (second-order exact).
 Units: N/m, N. docs/physics.md.
 """
@@ -42,7 +44,18 @@ from granflow.laws.mixing import series
 from granflow.laws.plane import cap_plane
 from granflow.plugin_api import FiniteFloat, PluginParams, SubModel, plane_vector
 
-KT, CAP_TOTAL, X_GAMMA_T, INV_KT = range(4)
+KT, CAP, X_GAMMA_T, INV_KT = range(4)
+# what the Coulomb limit acts on, as packed in the coefficients (``cap_code``)
+CAPS = {"spring": 0.0, "total": 1.0, "spring_keep_dashpot": 2.0}
+CapKind = Literal["total", "spring", "spring_keep_dashpot"]
+CAP_DESCRIPTION = ("what the Coulomb limit acts on: total (spring + dashpot, LAMMPS), spring "
+                   "(PFC: dashpot off while sliding) or spring_keep_dashpot (the spring alone, "
+                   "the dashpot kept on top while sliding)")
+
+
+def cap_code(cap: str) -> float:
+    """The packed coefficient of a ``cap`` option (``CAPS``)."""
+    return CAPS[cap]
 
 
 class LinearTangentialMaterial(BaseModel):
@@ -53,18 +66,17 @@ class LinearTangentialMaterial(BaseModel):
 
 class LinearHistoryParams(PluginParams):
     kind: Literal["linear_history"] = "linear_history"
-    cap: Literal["total", "spring"] = Field(
-        "total", description="what the Coulomb limit acts on: total (spring + dashpot, LAMMPS) "
-        "or spring (PFC: dashpot off while sliding)")
+    cap: CapKind = Field("total", description=CAP_DESCRIPTION)
     x_gamma_t: FiniteFloat = Field(0.0, ge=0, allow_inf_nan=False,
                              description="tangential dashpot as a multiple of the normal one "
                              "(LAMMPS x_gamma_t)", json_schema_extra={"unit": "1"})
 
 
 @njit
-def coulomb_spring(g, out, h, kt, cap_total, x_gamma_t, inv_kt):
+def coulomb_spring(g, out, h, kt, cap, x_gamma_t, inv_kt):
     """Shared by spring laws whose force history is h[0:2]: update, limit, book, output
-    (inv_kt = 1/kt: multiplications instead of divisions on the hot path)."""
+    (cap: the packed ``cap`` option, ``CAPS``; inv_kt = 1/kt: multiplications instead of
+    divisions on the hot path)."""
     dt = g[G_DT]
     v1 = g[G_VT1]
     v2 = g[G_VT2]
@@ -83,13 +95,13 @@ def coulomb_spring(g, out, h, kt, cap_total, x_gamma_t, inv_kt):
     d1 = -eta * v1
     d2 = -eta * v2
     fmax = g[G_MU] * max(out[O_FN_CRIT], 0.0)
-    if cap_total:
+    if cap == 1.0:  # total
         t1, t2, capped = cap_plane(s1 + d1, s2 + d2, fmax)
         n1 = t1 - d1 if capped else s1
         n2 = t2 - d2 if capped else s2
     else:
         n1, n2, capped = cap_plane(s1, s2, fmax)
-        if capped:
+        if capped and cap == 0.0:  # spring: the dashpot off while sliding
             d1 = 0.0
             d2 = 0.0
     if capped:
@@ -106,7 +118,7 @@ def coulomb_spring(g, out, h, kt, cap_total, x_gamma_t, inv_kt):
 
 @njit
 def kernel(g, c, h, out):
-    coulomb_spring(g, out, h, c[KT], c[CAP_TOTAL] != 0.0, c[X_GAMMA_T], c[INV_KT])
+    coulomb_spring(g, out, h, c[KT], c[CAP], c[X_GAMMA_T], c[INV_KT])
 
 
 class LinearHistory(SubModel):
@@ -124,7 +136,7 @@ class LinearHistory(SubModel):
     @classmethod
     def pack(cls, params, mat_i, mat_j, wall):
         kt = series(mat_i.kt, mat_j.kt)
-        return np.array([kt, float(params.cap == "total"), params.x_gamma_t,
+        return np.array([kt, cap_code(params.cap), params.x_gamma_t,
                          1.0 / kt if kt > 0 else 0.0])
 
     @classmethod

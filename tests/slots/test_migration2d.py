@@ -65,11 +65,23 @@ def test_the_short_form_runs_as_slots_and_keeps_the_written_config():
 
 def test_a_law_without_exact_slots_stays_on_the_whole_law_engine_and_says_why():
     raw = bin_config()
-    raw["contact_model"] = {"kind": "hooke", "shear_dashpot_while_sliding": True}
-    raw["damping"] = [{"kind": "viscous", "beta_n": 0.3, "beta_s": 0.2}]
+    raw["contact_model"] = {"kind": "luding", "coulomb_with_dashpot": True}
+    raw["materials"] = {name: {"density": 2500.0, "friction": 0.3, "k1": 1e6, "k2": 1.5e6,
+                               "kc": 1e4, "ks": 1e6} for name in ("grain", "steel")}
     cfg = validate(raw)
-    assert cfg.contact is None and "shear_dashpot_while_sliding" in cfg._preset_note
+    assert cfg.contact is None and "coulomb_with_dashpot" in cfg._preset_note
     assert isinstance(build_simulation(cfg), Simulation)
+
+
+def test_dt_auto_with_generate_is_the_whole_law_engines():
+    """dt: auto resolved after the particles are generated: the same float on both engines
+    (no kernel is compiled: only the engines are built)."""
+    raw = bin_config()
+    raw["integration"] = {"dt": "auto", "safety": 0.2, "duration": 0.1}
+    slots = build_simulation(validate(raw))
+    legacy = Simulation(validate(raw, preset=False))
+    assert isinstance(slots, SlotSimulation)
+    assert slots.dt == legacy.dt > 0.0
 
 
 def test_checks_read_the_config_as_written():

@@ -111,6 +111,13 @@ CASES = [
     case("hooke-viscous-pulling-coulomb-with-dashpot", {"kind": "hooke",
                                                         "coulomb_with_dashpot": True},
          [VISCOUS], HOOKE),
+    # ... the shear dashpot kept on while sliding (linear_history cap: spring_keep_dashpot)
+    case("hooke-viscous-shear-dashpot-while-sliding",
+         {"kind": "hooke", "shear_dashpot_while_sliding": True}, [VISCOUS], HOOKE),
+    # two contact dashpots, summed in order (the dashpots damping slot)
+    slow_case("hooke-two-dashpots", {"kind": "hooke"},
+              [VISCOUS, {"kind": "mass_viscous", "gamma_n": 3000.0, "gamma_t": 2000.0,
+                         "notension": True}], HOOKE),
     # PFC's Hertz-Mindlin + viscous: hertz_pfc normal and tangential, force scaling on
     case("hertz-viscous", {"kind": "hertz"}, [VISCOUS], HERTZ),
     # ... with the walls' mean properties, PFC's unscaled spring, a dashpot-limited Coulomb
@@ -190,15 +197,17 @@ def test_translated_law_reproduces_the_whole_law_engine(case, law, damping, mate
 
 
 def test_dt_auto_is_the_whole_law_engines():
-    """dt: auto on the slot engine uses the sub-models' hints; the preset writes out the
-    whole-law engine's safety * min sqrt(m / k_particle) instead (the same float)."""
+    """dt: auto on the slot engine uses the sub-models' hints; the preset writes each
+    material's particle stiffness, so the slot engine finds the whole-law engine's
+    safety * min sqrt(m / k_particle) instead (the same float)."""
     _name, law, damping, materials = CASES[2].values  # hooke, no dashpot
     raw = with_law(ball_on_wall(speed=5.0), law, damping, materials)
     raw["integration"] = {"dt": "auto", "safety": 0.1, "duration": 3e-3}
     translated = slots_from_whole_law(raw)
-    assert isinstance(translated["integration"]["dt"], float)
+    assert translated["integration"]["dt"] == "auto"
+    assert translated["integration"]["particle_stiffness"] == {"ball": 1e8, "steel": 3e8}
     legacy, slots = run_both(raw)
-    assert slots.dt == legacy.dt == translated["integration"]["dt"]
+    assert slots.dt == legacy.dt
     assert_same_state(legacy, slots)
 
 
@@ -228,14 +237,10 @@ def hooke_pair(**law) -> dict:
 @pytest.mark.parametrize("raw, words", [
     ({**hooke_pair(), "contact_model": {"kind": "linear_cohesion"}},
      ["'linear_cohesion'", "not a built-in whole law", "third-party"]),
-    ({**hooke_pair(shear_dashpot_while_sliding=True), "damping": [VISCOUS]},
-     ["contact_model.shear_dashpot_while_sliding", "True", "no slot equivalent"]),
     ({**hooke_pair(), "contact_model": {"kind": "luding", "coulomb_with_dashpot": True},
       "damping": [{**VISCOUS, "notension": True}],
       "materials": {"ball": {"density": 1.0, **LUD["ball"]}}},
      ["contact_model.coulomb_with_dashpot", "luding normal slot sets"]),
-    ({**hooke_pair(), "damping": [VISCOUS, {"kind": "mass_viscous", "gamma_n": 10.0}]},
-     ["damping", "damping.0 (viscous), damping.1 (mass_viscous)", "one damping slot"]),
     ({**hooke_pair(), "dimension": 3}, ["dimension", "2D only"]),
     ({**hooke_pair(), "contact": {"normal": {"kind": "hooke"}}}, ["already gives its law"]),
 ])
@@ -244,6 +249,36 @@ def test_what_has_no_slot_equivalent_is_refused_by_name(raw, words):
         slots_from_whole_law(raw)
     for w in words:
         assert w in str(err.value), (w, str(err.value))
+
+
+def test_a_third_party_whole_law_is_refused_with_how_to_port(monkeypatch):
+    """validate refuses it (the whole-law engine is retired); the message says how to port."""
+    from granflow.config import ConfigError, presets
+
+    raw = {**hooke_pair(), "contact_model": {"kind": "lopsided"}}
+    with pytest.raises(presets.ThirdPartyWholeLaw) as err:
+        slots_from_whole_law(raw)
+    for w in ("'lopsided'", "retired", "SubModel", "abi_version", "--slot normal", "contact:"):
+        assert w in str(err.value), w
+
+    def third_party(raw):  # as for an installed third-party law (none is installed here)
+        raise presets.ThirdPartyWholeLaw("lopsided")
+
+    monkeypatch.setattr(presets, "slots_from_whole_law", third_party)
+    with pytest.raises(ConfigError, match="contact_model.kind: 'lopsided'"):
+        validate(hooke_pair())
+
+
+def test_two_dashpots_and_the_sliding_dashpot_translate():
+    raw = hooke_pair(shear_dashpot_while_sliding=True)
+    raw["damping"] = [VISCOUS, {"kind": "mass_viscous", "gamma_n": 10.0, "notension": True}]
+    out = slots_from_whole_law(raw)
+    assert out["contact"]["tangential"] == {"kind": "linear_history",
+                                            "cap": "spring_keep_dashpot"}
+    assert out["contact"]["damping"] == {"kind": "dashpots", "terms": [
+        {"kind": "viscous", "normal": 0.2, "tangential": 0.3, "notension": False},
+        {"kind": "mass_viscous", "normal": 10.0, "tangential": 0.0, "notension": True}]}
+    validate(out)  # a valid slot config
 
 
 def test_a_bad_option_is_an_error_naming_it():
