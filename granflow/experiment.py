@@ -20,7 +20,8 @@ from granflow.config.expressions import ExpressionError, evaluate
 from granflow.config.loader import dump_yaml
 from granflow.engine import health
 from granflow.engine.layout import FIX_REMOVED
-from granflow.engine.simulation import STOP_SIGNALS, RunInterrupted, Simulation
+from granflow.engine.run_loop import STOP_SIGNALS, RunInterrupted
+from granflow.engine.simulation import Simulation
 from granflow.engine.slot_simulation import SlotSimulation
 from granflow.engine.threads import report_line
 from granflow.interrupt import StartInterrupted, compile_interruptibly
@@ -237,8 +238,11 @@ def threads_line(sim) -> str:
 def build_simulation(cfg, registry=None, restore=None) -> Simulation:
     """``Simulation(cfg)`` with the checkpoint named by the config's ``start_from`` loaded and
     passed in (the engine reads no files); ``restore``, a loaded checkpoint of this config,
-    continues that run instead. A config with ``contact`` (sub-model slots) runs on the slot
-    engine (``SlotSimulation``, 2D or 3D)."""
+    continues that run instead. A config with ``contact`` (sub-model slots, which
+    ``granflow.config.validate`` gives every short-form config it can translate exactly) runs
+    on the slot engine (``SlotSimulation``, 2D or 3D); only a short-form config the preset
+    cannot translate (``cfg._preset_note``), or one validated with ``preset=False``, is left
+    to the whole-law engine, which is being retired."""
     start = None
     if cfg.start_from is not None and restore is None:
         start = checkpoint.load(cfg.start_from.checkpoint)

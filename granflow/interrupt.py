@@ -15,7 +15,7 @@ from __future__ import annotations
 import signal
 import threading
 
-from granflow.engine.simulation import RunInterrupted
+from granflow.engine.run_loop import RunInterrupted
 
 
 class StartInterrupted(RunInterrupted):

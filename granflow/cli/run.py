@@ -53,7 +53,7 @@ def _error(msg: str, code: int) -> int:
 def main(args) -> int:
     from granflow.cost import confirmation
     from granflow.engine.health import RunUnstable
-    from granflow.engine.simulation import RunInterrupted
+    from granflow.engine.run_loop import RunInterrupted
     from granflow.experiment import resume_experiment, run_experiment
     from granflow.io.checkpoint import CheckpointError
     from granflow.io.output_guard import OutputError

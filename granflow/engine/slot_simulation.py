@@ -2,7 +2,7 @@
 ``contact:`` section, fuse the cycle, drive it in chunks between diagnostic samples.
 
 Nothing here runs per particle or per contact. The run loop itself (chunking, sampling,
-Ctrl-C, checkpoints) is the one of ``granflow.engine.simulation``.
+Ctrl-C, checkpoints) is ``granflow.engine.run_loop``, shared with the whole-law engine.
 """
 from __future__ import annotations
 
@@ -17,12 +17,7 @@ from granflow.abi import SLOTS
 from granflow.engine import constants as K
 from granflow.engine import fuse
 from granflow.engine.layout import FB_AREA, FB_LENGTH, N_FB
-from granflow.engine.simulation import (
-    RunInterrupted,
-    Simulation,
-    set_mass_and_inertia,
-    step_count,
-)
+from granflow.engine.run_loop import RunInterrupted, RunLoop, set_mass_and_inertia, step_count
 from granflow.engine.slot_state import SlotState
 from granflow.engine.timestep import pfc_critical_timestep
 from granflow.geometry.mesh import mesh_triangles
@@ -98,20 +93,9 @@ def wall_size(kind: int, g: np.ndarray) -> float:
     return math.inf
 
 
-class SlotSimulation:
-    """One experiment on the slot engine, ready to run: ``SlotSimulation(cfg).run()``."""
-
-    SERIAL_BELOW = Simulation.SERIAL_BELOW
-    RESORT_BELOW = Simulation.RESORT_BELOW
-    RESORT_EVERY = Simulation.RESORT_EVERY
-
-    # the run loop and its bookkeeping are the legacy engine's (one implementation)
-    run = Simulation.run
-    start_diagnostics = Simulation.start_diagnostics
-    request_stop = Simulation.request_stop
-    slot = Simulation.slot
-    in_config_order = Simulation.in_config_order
-    _thread_count = Simulation._thread_count
+class SlotSimulation(RunLoop):
+    """One experiment on the slot engine, ready to run: ``SlotSimulation(cfg).run()`` (the run
+    loop is ``granflow.engine.run_loop.RunLoop``)."""
 
     def __init__(self, cfg, registry: Registry | None = None, restore=None, start=None):
         """``restore``: a loaded checkpoint of this same config, to continue bit for bit.

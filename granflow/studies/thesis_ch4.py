@@ -43,7 +43,7 @@ from granflow.analysis.analytic import (
 )
 from granflow.config import validate
 from granflow.config.loader import read_yaml
-from granflow.engine.simulation import Simulation
+from granflow.experiment import build_simulation
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs" / "thesis"
 Y1 = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.97, 0.99)
@@ -149,7 +149,7 @@ def _touch_normal(p1, v1, p2, v2, rsum: float, after: bool) -> np.ndarray:
 def collide(raw: dict) -> dict[str, float]:
     """Run one two-ball collision; e_n and Psi on the first-touch, separation and mean normal,
     and t_c / t_force from the collision recorder."""
-    sim = Simulation(validate(raw))
+    sim = build_simulation(validate(raw))
     st = sim.state
     p0, v0 = st.pos.copy(), st.vel.copy()
     sim.run()
@@ -267,7 +267,7 @@ def friction_energy_study(mus=(0.0, 0.25, 0.5, 0.75, 1.0), steps: int = 10000) -
                                          f"materials.wall.friction={mw}",
                                          f"integration.steps={steps}"])
             raw.pop("checks", None)
-            sim = Simulation(validate(raw))
+            sim = build_simulation(validate(raw))
             sim.run()
             slip = 1.0 * steps * sim.dt
             rows.append({"mu_p": mp, "mu_w": mw, "E_f": sim.energies()["slip"],
@@ -284,7 +284,7 @@ def free_fall_study(alphas=(0.0, 0.2, 0.4, 0.6, 0.8, 1.0 - 1e-9)) -> list[dict]:
         raw["damping"][0]["alpha"] = min(a, 0.999999)
         raw.pop("checks", None)
         raw["diagnostics"] = []
-        sim = Simulation(validate(raw))
+        sim = build_simulation(validate(raw))
         for k in range(0, 5001, 250):
             if k:
                 sim.advance(250)

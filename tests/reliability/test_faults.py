@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from granflow.config.loader import load_config
-from granflow.engine import simulation
-from granflow.experiment import resume_experiment, run_experiment
+from granflow.engine import run_loop
+from granflow.experiment import build_simulation, resume_experiment, run_experiment
 from granflow.io import checkpoint, plain
 from tests.reliability._cli import assert_ended, granflow, start, write_config
 from tests.reliability.hooks import PACE_ENV
@@ -188,7 +188,7 @@ def test_full_disk_mid_run_stops_cleanly_and_resumes(tmp_path, monkeypatch):
         real_write(sim, tmp, *args)
 
     monkeypatch.setattr(checkpoint, "_write", second_write_fails)
-    monkeypatch.setattr(simulation, "FIRST_CHECKPOINT_AFTER", 0.0)
+    monkeypatch.setattr(run_loop, "FIRST_CHECKPOINT_AFTER", 0.0)
     monkeypatch.setenv(PACE_ENV, "1")
     lines = []
     with pytest.raises(checkpoint.CheckpointWriteError) as info:
@@ -269,9 +269,9 @@ def test_a_first_checkpoint_comes_early(tmp_path, monkeypatch):
                            "quantities": ["kinetic_energy"]}]
     raw["output"] = {"checkpoint_every": 1000.0}
     cfg = load_config(write_config(tmp_path / "c.yaml", raw))
-    sim = simulation.Simulation(cfg)
+    sim = build_simulation(cfg)
     saves = []
-    monkeypatch.setattr(simulation, "FIRST_CHECKPOINT_AFTER", 0.0)
+    monkeypatch.setattr(run_loop, "FIRST_CHECKPOINT_AFTER", 0.0)
     sim.run(checkpoint=lambda s: saves.append(s.step), checkpoint_every=1000.0)
     assert len(saves) == 1 and 0 < saves[0] <= sim.n_steps
 
