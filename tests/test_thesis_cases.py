@@ -5,8 +5,7 @@ import pytest
 
 from granflow.analysis.analytic import hooke_dashpot_collision, reduced_mass
 from granflow.config import load_config
-from granflow.engine.simulation import Simulation
-from granflow.experiment import run_experiment
+from granflow.experiment import build_simulation, run_experiment
 from tests.conftest import CONFIGS, build, two_balls
 
 QUIET = {"echo": lambda *a: None, "progress": False}
@@ -25,7 +24,7 @@ def test_case1_friction_energy(mu_p, mu_w):
 
 
 def _collision(beta, tension, dt):
-    sim = Simulation(build(two_balls(beta_n=beta, notension=not tension, dt=dt)))
+    sim = build_simulation(build(two_balls(beta_n=beta, notension=not tension, dt=dt)))
     sim.run()
     (rec,) = sim.diagnostics[0].records
     fields = dict(zip(sim.diagnostics[0].table().keys(), rec, strict=True))

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import copy
 
-from granflow.engine.simulation import Simulation
+from granflow.experiment import build_simulation
 from tests.conftest import build
 
 G = 10.0           # m/s^2
@@ -39,9 +39,9 @@ def wall(wid, points, **kw) -> dict:
     return {"id": wid, "points": [list(p) for p in points], "material": "steel", **kw}
 
 
-def simulate(raw) -> Simulation:
+def simulate(raw):
     """Run a config to its end (or its requested stop), then call every finish(sim, None)."""
-    sim = Simulation(build(raw))
+    sim = build_simulation(build(raw))
     sim.run()
     for d in sim.diagnostics:
         d.finish(sim, None)

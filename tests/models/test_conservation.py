@@ -11,7 +11,7 @@ import pytest
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
-from granflow.engine.simulation import Simulation
+from granflow.experiment import build_simulation
 from tests.models.builders import build, pair
 
 MODELS = ["hooke", "hertz", "hysteretic", "luding"]
@@ -31,7 +31,7 @@ def _run(model, case, angle=0.0, centre=(0.0, 0.0)):
     raw = pair(model, impact=case["impact"], speed=case["speed"], r2=case["r2"],
                density2=case["density2"], friction=case["friction"],
                spin_fixed=case["spin_fixed"], angle=angle, centre=centre, dt=5e-7)
-    sim = Simulation(build(raw))
+    sim = build_simulation(build(raw))
     st_ = sim.state
     ke0 = sim.kinetic_energy()
     p0 = (st_.mass[:, None] * st_.vel).sum(axis=0)

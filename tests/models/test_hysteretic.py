@@ -7,7 +7,7 @@ from granflow_plugins.contact import hysteretic as hy
 
 from granflow.analysis.analytic import hysteretic_collision, hysteretic_loop_area, reduced_mass
 from granflow.config.loader import ConfigError
-from granflow.engine.simulation import Simulation
+from granflow.experiment import build_simulation
 from tests.models.builders import build, pair, record
 
 KL = 1e8
@@ -15,7 +15,7 @@ KL = 1e8
 
 def _collide(ratio, tension, dt=5e-7):
     mat = {"kn_load": KL, "kn_unload": KL / ratio, "ks": 1e8}
-    sim = Simulation(build(pair("hysteretic", material=mat, options={"notension": not tension},
+    sim = build_simulation(build(pair("hysteretic", material=mat, options={"notension": not tension},
                                 dt=dt)))
     ke0 = sim.kinetic_energy()
     sim.run()
