@@ -100,6 +100,9 @@ class Dashpots(SubModel):
     kernel = kernel
     references = ("Itasca PFC2D 3.1 manual, contact damping",
                   "LAMMPS pair_style gran/hooke/history documentation")
+    examples = ({"params": {"terms": [{"kind": "viscous", "normal": 0.2, "tangential": 0.1},
+                                      {"kind": "mass_viscous", "normal": 50.0,
+                                       "tangential": 20.0, "notension": True}]}},)
 
     @classmethod
     def pack(cls, params, mat_i, mat_j, wall):
