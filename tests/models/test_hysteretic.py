@@ -46,7 +46,8 @@ def test_dissipation_equals_loop_area_and_balance_closes(tension):
     lost = ke0 - sim.kinetic_energy()
     area = hysteretic_loop_area(KL / 2, KL / 0.7 / 2, ana["delta_max"], tension)
     assert lost == pytest.approx(area, rel=0.01)
-    assert sim.energies()["slip"] == pytest.approx(area, rel=0.01)  # booked under slip
+    # the slot engine books a normal law's loss as its own term (the whole law: under slip)
+    assert sim.energies()["normal_loss"] == pytest.approx(area, rel=0.01)
     err, scale = sim.diagnostics[1].balance_error()
     # second order on smooth branches; with tension the force jumps from -ku delta_0 to 0 at
     # separation, which the step-wise integration resolves only to first order in dt
