@@ -1,6 +1,6 @@
 """The state bundles the slot engine's cycle takes: named tuples of numpy arrays.
 
-Instead of dozens of positional arrays, ``cycle.run_chunk`` takes a handful of bundles whose
+Instead of dozens of positional arrays, ``loop.run_chunk`` takes a handful of bundles whose
 fields numba resolves by name at compile time (no cost at run time). D is the dimension (2 or
 3), R the number of rotational components (1 in 2D: the spin about z; 3 in 3D).
 
@@ -26,8 +26,10 @@ wt (cap, 3) its torque on i (N m; 2D: column 0, about z).
 ``Index``: the per-particle CSR index of the pair lists and the linked cells.
 ``Tables``: per material pair coefficients of all slots (coef, wcoef), friction (mu, wmu),
 interaction ranges (rng, wrng), particle-damping coefficients, fresh history row, and the
-wall drivers' packed parameters (drvc, a row per config entry) and what a feedback driver
-sees of its walls (drvfb, FB_* columns of engine/layout.py).
+wall drivers' packed parameters (drvc, a row per config entry), what a feedback driver
+sees of its walls (drvfb, FB_* columns of engine/layout.py) and link, what the step loop
+needs of the fused cycle: its functions' addresses and its flags (engine/loop.py; filled by
+fuse.bind).
 ``Scalars``: f (float64 scalars, F_*), i (int64 scalars, I_*), the energy accumulators, and
 ev, the contact events not yet drained (rows EV_* of engine/layout.py; one row when the
 config records none).
@@ -42,5 +44,5 @@ Walls = namedtuple("Walls", "kind geo vel vel_old base mat act t_remove disp frc
 Pairs = namedtuple("Pairs", "i j sh act hist t0 t1 cf pf")
 WallPairs = namedtuple("WallPairs", "i w act hist t0 t1 cf wf wt")
 Index = namedtuple("Index", "istart jstart jlist wstart cell_head cell_next")
-Tables = namedtuple("Tables", "coef wcoef mu wmu rng wrng pdc hist_init drvc drvfb")
+Tables = namedtuple("Tables", "coef wcoef mu wmu rng wrng pdc hist_init drvc drvfb link")
 Scalars = namedtuple("Scalars", "f i en_acc en_last en_state ev")

@@ -144,11 +144,13 @@ def sanitise_engine_cache() -> None:
         h.update(p.name.encode())
         h.update(p.read_bytes())
     digest = h.hexdigest()
-    from granflow.engine import energy, frame, neighbours, step, verlet, walls
+    from granflow.engine import energy, frame, loop, neighbours, step, verlet, walls
 
     cached = (neighbours.rebuild, neighbours.build_csr, energy.energy_pass, verlet.rebuild,
               step.energy_pass, step.remove_walls, walls.wall_normal,
-              walls.translate, frame.tangent_basis, frame.kinematics, frame.slot_torque)
+              walls.translate, frame.tangent_basis, frame.kinematics, frame.slot_torque,
+              loop.run_chunk, loop.n_chunks, loop.blocks, loop.pair_blocks, loop.wall_blocks,
+              loop.particle_blocks)
     stamp = Path(cached[0]._cache.cache_path) / "granflow-engine-sources.sha256"
     if stamp.exists() and stamp.read_text() == digest:
         return

@@ -25,19 +25,29 @@ bookkeeping: docs/physics.md.
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from granflow import abi
 from granflow.engine import constants as K
+from granflow.engine import loop as L
 from granflow.engine.events import record_slot
 from granflow.engine.frame import kinematics as _kinematics
 from granflow.engine.frame import slot_torque as _slot_torque
 from granflow.engine.frame import tangent_basis as _tangent_basis
 from granflow.engine.layout import FB_CONTACTS, FB_FX, FB_FY, FB_FZ
+from granflow.engine.loop import (
+    N_S,
+    NCHUNK,
+    S_CONTACTS,
+    S_DMAX2,
+    S_NORMAL,
+    S_SLIP,
+    S_SLOTDAMP,
+    S_STRAIN,
+    S_WCONTACTS,
+)
 from granflow.engine.rows import fill_2d, fill_row, set_row
 from granflow.engine.stack import stack_array
-from granflow.engine.step import energy_pass, remove_walls
-from granflow.engine.verlet import rebuild as _rebuild
 from granflow.engine.walls import translate as _translate
 from granflow.engine.walls import wall_normal as _wall_normal
 
@@ -91,8 +101,10 @@ PARALLEL = True
 # The per-contact code runs without numba's reference counting: it allocates nothing, and
 # each array view bound to a variable would otherwise cost an atomic increment and decrement
 # (about a dozen per contact once the slot kernels are inlined: 4x the pair pass's cost).
-HOT = {"cache": True, "error_model": "numpy", "_nrt": False}
-NCHUNK = 256
+# Functions only the cycle calls get no Python or C entry point: numba would otherwise generate
+# and optimise a wrapper that unboxes every bundle (about a fifth of a cold compile).
+INNER = {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+HOT = {"cache": True, "error_model": "numpy", "_nrt": False, **INNER}
 N_G = abi.N_G  # the ABI arrays' lengths, as compile-time constants for stack_array
 N_O = abi.N_O
 # one thread: pass 1 adds each pair's force to both particles at once (no pf rows, no gather).
@@ -106,16 +118,6 @@ PF_Q = DIM
 PF_M = DIM + NR
 PF_HD = DIM + NR * (2 if ROLLING or TWISTING else 1)
 NPF = PF_HD + (1 if LEVER_CONTACT_POINT else 0)
-# chunk partial sums
-S_STRAIN, S_CONTACTS, S_DMAX2, S_SLIP, S_WCONTACTS, S_NORMAL, S_SLOTDAMP = range(7)
-N_S = 7
-
-
-@njit(cache=True)
-def n_chunks(n):
-    """Work chunks for n items: about 64 items each, at most NCHUNK (set by the item count
-    alone, never by the thread count)."""
-    return min(NCHUNK, max(1, (n + 63) // 64))
 
 
 @njit(inline="always", **HOT)
@@ -238,7 +240,7 @@ def _evaluate(g, cn, cd, ct, cr, cw, hn, hd, ht, hr, hw, out):
         twisting_kernel(g, cw, hw, out)
 
 
-@njit(**HOT)
+@njit(inline="always", **HOT)
 def _pair_chunk(c, nch, P, pairs, idx, tab, f, iv, ev, dt, chunk):
     """Pass 1 on chunk c: the candidates (i, j) of each particle i of the chunk (its rows
     istart[i]:istart[i+1] of the pair list; chunks hold whole particles and about equal pair
@@ -485,17 +487,17 @@ def _store_energy_terms(cf, k, out, nx, ny, nz, ax, ay, az, bx, by, bz, li, lj):
     cf[k, K.CF_LJ] = lj
 
 
-@njit(cache=True, parallel=PARALLEL)
-def pair_pass(P, pairs, idx, tab, f, iv, ev, dt, chunk):
-    """Pass 1: every ball-ball candidate's force on i (chunks fixed by the pair count, so
-    the result is the same for any thread count)."""
-    nch = n_chunks(iv[K.I_NPAIRS])
+@njit(**HOT)
+def pair_chunks(c0, c1, nch, P, pairs, idx, tab, f, iv, ev, dt, chunk):
+    """Pass 1 on chunks c0 <= c < c1 of nch (one thread: all of them, after setting each
+    particle's force to its weight)."""
     if DIRECT:
         _body_forces(P, f)
-    for c in prange(nch):
+    for c in range(c0, c1):
         _pair_chunk(c, nch, P, pairs, idx, tab, f, iv, ev, dt, chunk)
 
-@njit(**HOT)
+
+@njit(inline="always", **HOT)
 def _wall_chunk(c, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk):
     """The wall pass on chunk c of the ball-wall candidates: each one's force on its particle
     into wpairs.wf and its torque (lever arm included) into wpairs.wt."""
@@ -620,11 +622,10 @@ def _wall_chunk(c, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk):
     chunk[c, S_WCONTACTS] = n_act
 
 
-@njit(cache=True, parallel=PARALLEL)
-def wall_pass(P, W, wpairs, tab, f, iv, ev, dt, chunk):
-    """The wall pass (chunks fixed by the ball-wall candidate count)."""
-    nch = n_chunks(iv[K.I_NWPAIRS])
-    for c in prange(nch):
+@njit(**HOT)
+def wall_chunks(c0, c1, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk):
+    """The wall pass on chunks c0 <= c < c1 of nch."""
+    for c in range(c0, c1):
         _wall_chunk(c, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk)
 
 
@@ -638,7 +639,7 @@ def particle_damping(fv, v, pdc):
     return fd
 
 
-@njit(**HOT)
+@njit(inline="always", **HOT)
 def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk):
     """Pass 2 on chunk c of the particles: gather the pair and wall forces, integrate."""
     pos = P.pos
@@ -772,20 +773,20 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
     chunk[c, S_DMAX2] = dmax2
 
 
-@njit(cache=True, parallel=PARALLEL)
-def particle_pass(P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk):
-    """Pass 2, per particle (chunks fixed by the particle count)."""
-    nch = n_chunks(P.pos.shape[0])
-    for c in prange(nch):
+@njit(**HOT)
+def particle_chunks(c0, c1, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk):
+    """Pass 2 on chunks c0 <= c < c1 of nch."""
+    for c in range(c0, c1):
         _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk)
 
-@njit(cache=True, error_model="numpy")
+
+@njit(cache=True, error_model="numpy", **INNER)
 def _as3(v):
     """A driver's velocity as a 3-vector: (vx, vy) moves in the x-y plane."""
     return v[0], v[1], 0.0 if len(v) == 2 else v[-1]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", **INNER)
 def driver_velocity(kind, c, fb, t):
     """Driver place ``kind``'s velocity (m/s) at time t (s) for its packed parameters c (a
     feedback driver also gets its feedback row fb). The FEEDBACK_k flags are compile-time
@@ -801,7 +802,7 @@ def driver_velocity(kind, c, fb, t):
     return 0.0, 0.0, 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", **INNER)
 def _feedback(W, wpairs, tab, iv):
     """Each driver row's feedback: the total force of the particles on its walls (N) and the
     number of contacts on them; the area and length columns are set once, at the build."""
@@ -821,7 +822,7 @@ def _feedback(W, wpairs, tab, iv):
             fb[W.drow[w], FB_FZ] += W.frc[w, 2]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", **INNER)
 def move_walls(W, wpairs, tab, iv, t, dt):
     """Sum the particles' forces on each wall (pair order: deterministic), then move the walls
     with their velocity at t + dt/2 (constant part plus driver); returns the largest wall
@@ -858,62 +859,24 @@ def move_walls(W, wpairs, tab, iv, t, dt):
     return wmax
 
 
-@njit(cache=True, error_model="numpy")
-def run_chunk(n_steps, P, W, pairs, spairs, wpairs, swpairs, idx, tab, pdc, S):
-    """Advance n_steps; stops early (S.i[I_STATUS] != 0) when a buffer needs attention."""
-    f = S.f
-    iv = S.i
+def callees(P, W, pairs, spairs, wpairs, swpairs, idx, tab, pdc, S):
+    """(L.FP_* slot, function, the arguments loop.run_chunk passes) for this cycle's functions,
+    which the step loop calls through their addresses; keep in step with its call sites
+    (fnptr.check compares them on a cold compile)."""
+    f, iv, ev = S.f, S.i, S.ev
     dt = f[K.F_DT]
-    skin = f[K.F_SKIN]
     chunk = np.zeros((NCHUNK, N_S))
-    iv[K.I_STATUS] = K.STATUS_DONE
-    for _step in range(n_steps):
-        t = f[K.F_T]
-        if WALL_EVENTS:
-            if EVENTS and iv[K.I_NEVENTS] + iv[K.I_NWPAIRS] > S.ev.shape[0]:
-                iv[K.I_STATUS] = K.STATUS_EVENTS_FULL
-                return
-            remove_walls(P, W, wpairs, tab, t, iv, S.ev, EVENTS)
-        if iv[K.I_REBUILD]:
-            if iv[K.I_RESORT_AT] > 0 and iv[K.I_NREBUILDS] >= iv[K.I_RESORT_AT]:
-                iv[K.I_STATUS] = K.STATUS_RESORT
-                return
-            if not _rebuild(P, W, pairs, spairs, wpairs, swpairs, idx, tab.hist_init, f, iv):
-                return
-        if EVENTS and iv[K.I_NEVENTS] + iv[K.I_NPAIRS] + iv[K.I_NWPAIRS] > S.ev.shape[0]:
-            # at most one event per candidate and step: let Python drain (or grow) first
-            iv[K.I_STATUS] = K.STATUS_EVENTS_FULL
-            return
-        fill_2d(chunk, 0.0)
-        pair_pass(P, pairs, idx, tab, f, iv, S.ev, dt, chunk)
-        wall_pass(P, W, wpairs, tab, f, iv, S.ev, dt, chunk)
-        particle_pass(P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk)
-        strain = 0.0
-        slip = 0.0
-        normal = 0.0
-        sdamp = 0.0
-        n_c = 0.0
-        n_w = 0.0
-        dmax2 = 0.0
-        for c in range(NCHUNK):
-            strain += chunk[c, S_STRAIN]
-            slip += chunk[c, S_SLIP]
-            normal += chunk[c, S_NORMAL]
-            sdamp += chunk[c, S_SLOTDAMP]
-            n_c += chunk[c, S_CONTACTS]
-            n_w += chunk[c, S_WCONTACTS]
-            dmax2 = max(dmax2, chunk[c, S_DMAX2])
-        f[K.F_STRAIN] = strain
-        iv[K.I_NCONTACTS] = int(n_c)
-        iv[K.I_NWCONTACTS] = int(n_w)
-        wmax = move_walls(W, wpairs, tab, iv, t, dt)
-        if ENERGY:
-            energy_pass(P, W, pairs, wpairs, S, dt)
-            S.en_acc[K.E_SLIP] += slip
-            S.en_acc[K.E_NORMAL] += normal
-            S.en_acc[K.E_SLOT_DAMP] += sdamp
-        f[K.F_T] = t + dt
-        iv[K.I_STEP] += 1
-        dmax = math.sqrt(dmax2)
-        if 2.0 * dmax > skin or dmax + wmax > skin:
-            iv[K.I_REBUILD] = 1
+    c = np.int64(0)
+    return (
+        (L.FP_PAIR_CHUNKS, pair_chunks, (c, c, c, P, pairs, idx, tab, f, iv, ev, dt, chunk)),
+        (L.FP_WALL_CHUNKS, wall_chunks, (c, c, c, P, W, wpairs, tab, f, iv, ev, dt, chunk)),
+        (L.FP_PARTICLE_CHUNKS, particle_chunks,
+         (c, c, c, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk)),
+        (L.FP_MOVE_WALLS, move_walls, (W, wpairs, tab, iv, f[K.F_T], dt)),
+    )
+
+
+def flags():
+    """What loop.run_chunk must know of this cycle (Tables.link[L.F_*])."""
+    return {L.F_ENERGY: ENERGY, L.F_WALL_EVENTS: WALL_EVENTS, L.F_EVENTS: EVENTS,
+            L.F_DIRECT: DIRECT}

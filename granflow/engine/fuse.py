@@ -17,6 +17,7 @@ from pathlib import Path
 import numba
 
 from granflow.abi import SLOTS
+from granflow.engine import fnptr, loop
 from granflow.engine.codegen import _package_sources, import_generated, sanitise_engine_cache
 
 BEGIN = "# >>> selection"
@@ -159,3 +160,19 @@ def cycle_module(sel: SlotSelection):
     sanitise_engine_cache()
     source = render(sel)
     return import_generated(f"granflow_cycle_{_key(sel, source)}", source)
+
+
+def bind(kernel, state) -> None:
+    """Compile (or load from numba's cache) the functions the step loop calls through their
+    addresses, write the addresses and the cycle's flags into ``state.tab.link``, and compile
+    (or load) the step loop. Another state of the same selection gets the same addresses."""
+    args = state.args()
+    link = state.tab.link
+    for index, on in kernel.flags().items():
+        link[index] = int(on)
+    calls = list(kernel.callees(*args)) + loop.callees(*args)
+    for index, fn, call_args in calls:
+        link[index] = fnptr.address(fn, call_args)
+    loop.run_chunk(0, *args)
+    for index, fn, call_args in calls:
+        fnptr.check(index, fn.__name__, call_args)

@@ -15,7 +15,7 @@ import numpy as np
 
 from granflow.abi import SLOTS
 from granflow.engine import constants as K
-from granflow.engine import fuse
+from granflow.engine import fuse, loop
 from granflow.engine.layout import FB_AREA, FB_LENGTH, N_FB
 from granflow.engine.simulation import (
     RunInterrupted,
@@ -518,9 +518,9 @@ class SlotSimulation:
             return 0.0
         t0 = time.perf_counter()
         self.kernel = fuse.cycle_module(self.selection)
-        self.kernel.run_chunk(0, *self.state.args())
+        fuse.bind(self.kernel, self.state)
         self.compile_seconds = time.perf_counter() - t0
-        self.compile_cached = bool(sum(self.kernel.run_chunk.stats.cache_hits.values()))
+        self.compile_cached = bool(sum(self.kernel.pair_chunks.stats.cache_hits.values()))
         return self.compile_seconds
 
     def advance(self, n: int) -> None:
@@ -528,11 +528,12 @@ class SlotSimulation:
         self.compile()
         numba.set_num_threads(self.threads)
         st = self.state
+        st.tab.link[loop.F_THREADS] = self.threads
         iv = st.S.i
         target = self.step + n
         t0 = time.perf_counter()
         while self.step < target:
-            self.kernel.run_chunk(target - self.step, *st.args())
+            loop.run_chunk(target - self.step, *st.args())
             status = int(iv[K.I_STATUS])
             if status == K.STATUS_DONE:
                 continue

@@ -10,6 +10,7 @@ import numpy as np
 from granflow.engine.bundles import Index, Pairs, Particles, Scalars, Tables, WallPairs, Walls
 from granflow.engine.constants import N_CF_PAIR, N_CF_WALL, N_E, N_ES, N_F, N_GEO, N_I
 from granflow.engine.layout import N_EV, N_FB
+from granflow.engine.loop import N_LINK
 
 
 def _pairs(cap: int, dim: int, width: int, n_cf: int, npf: int) -> Pairs:
@@ -76,7 +77,8 @@ class SlotState:
                           mu=np.zeros((n_mat, n_mat)), wmu=np.zeros((n_mat, n_mat)),
                           rng=np.zeros((n_mat, n_mat)), wrng=np.zeros((n_mat, n_mat)),
                           pdc=np.zeros((1, 1)), hist_init=np.zeros(width),
-                          drvc=np.zeros((1, 1)), drvfb=np.zeros((1, N_FB)))
+                          drvc=np.zeros((1, 1)), drvfb=np.zeros((1, N_FB)),
+                          link=np.zeros(N_LINK, np.int64))
         self.pdc = np.zeros((2, max(1, n_pdamp_cols)))
         self.S = Scalars(f=np.zeros(N_F), i=np.zeros(N_I, np.int64), en_acc=np.zeros(N_E),
                          en_last=np.zeros(N_E), en_state=np.zeros(N_ES),
