@@ -77,13 +77,52 @@ def lammps_equivalent_config(tiles: int, dt: float = 2.5e-7, steps: int = 1000) 
     return cfg
 
 
-def write_lammps_data(path: Path, tiles: int) -> int:
-    """Write the bed as a LAMMPS data file (atom_style sphere); returns the disk count."""
+def lammps_contact(gamma_n: float = LAMMPS_GAMMA_N) -> dict:
+    """LAMMPS ``gran/hooke/history`` as granflow's sub-model slots: Hooke, a per-unit-mass
+    normal dashpot (one rate gamma_n in 1/s for all pairs; it may pull), the shear spring with
+    the Coulomb limit on spring plus dashpot, that limit mu |F_n + F_d| (``fn_crit: total``)."""
+    return {"normal": {"kind": "hooke"},
+            "damping": {"kind": "mass_viscous", "gamma_n": float(gamma_n)},
+            "tangential": {"kind": "linear_history", "cap": "total"},
+            "fn_crit": "total", "lever_arm": "radius"}
+
+
+def lammps_slot_config(tiles: int, dt: float = 2.5e-7, steps: int = 1000) -> dict:
+    """The bed with LAMMPS's own law written as slots (``lammps_contact``), run on the slot
+    engine as a user's ``contact:`` config. The short form of ``lammps_equivalent_config``
+    translates into slots too, but into the whole-law engine's law (Coulomb limit on
+    max(F_n + F_d, 0) and on the spring alone), which differs from LAMMPS once the bed moves."""
+    cfg = bed_config(tiles, dt=dt, steps=steps)
+    del cfg["contact_model"]
+    cfg["damping"] = []
+    for mat in cfg["materials"].values():
+        mat["kt"] = mat.pop("ks")
+    cfg["contact"] = lammps_contact()
+    return cfg
+
+
+def write_lammps_data(path: Path, tiles: int, vel: np.ndarray | None = None,
+                      ylo: float = 0.0) -> int:
+    """Write the bed as a LAMMPS data file (atom_style sphere, with velocities (n, 2) in m/s if
+    given; the box from ``ylo`` m, below the floor where particles leave through it); returns
+    the disk count."""
     disks, width = bed(tiles)
     with open(path, "w") as f:
         f.write(f"bed of {tiles} tiles of the settled 2D tile (disks, centres at z=0)\n\n")
         f.write(f"{len(disks)} atoms\n1 atom types\n\n")
-        f.write(f"0 {width:.10g} xlo xhi\n0 1.4 ylo yhi\n-0.01 0.01 zlo zhi\n\nAtoms # sphere\n\n")
+        f.write(f"0 {width:.10g} xlo xhi\n{ylo:.10g} 1.4 ylo yhi\n-0.01 0.01 zlo zhi\n\n"
+                "Atoms # sphere\n\n")
         for i, (d, rho, x, y) in enumerate(disks):
             f.write(f"{i + 1} 1 {d:.17g} {rho:.17g} {x:.17g} {y:.17g} 0\n")
+        write_velocities(f, vel)
     return len(disks)
+
+
+def write_velocities(f, vel: np.ndarray | None) -> None:
+    """A LAMMPS data file's Velocities section (vx vy [vz], no spin) for atoms 1..n, if given."""
+    if vel is None:
+        return
+    f.write("\nVelocities\n\n")
+    for k, v in enumerate(vel):
+        vx, vy, vz = (*v, 0.0) if len(v) == 2 else v
+        f.write(f"{k + 1} {vx:.17g} {vy:.17g} {vz:.17g} 0 0 0\n")

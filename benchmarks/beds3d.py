@@ -14,6 +14,7 @@ import re
 from pathlib import Path
 
 import numpy as np
+from beds import lammps_contact, write_velocities
 
 TILE3D = Path(__file__).resolve().parent / "data" / "tile3d.data"
 SIZES3D = {"1k": (1, 1), "10k": (5, 2), "100k": (10, 10), "1m": (32, 32)}
@@ -50,9 +51,10 @@ def agitation(n: int, sigma: float = 0.5, seed: int = 2024) -> np.ndarray:
     return np.random.default_rng(seed).normal(0.0, sigma, (n, 3))
 
 
-def write_lammps_data3d(path: Path, nx: int, ny: int, vel: np.ndarray | None = None) -> int:
-    """Write the bed as a LAMMPS data file (atom_style sphere, with velocities if given);
-    returns the sphere count."""
+def write_lammps_data3d(path: Path, nx: int, ny: int, vel: np.ndarray | None = None,
+                        zlo: float = 0.0) -> int:
+    """Write the bed as a LAMMPS data file (atom_style sphere, with velocities if given; the
+    box from ``zlo`` m); returns the sphere count."""
     atoms, lx, ly = bed3d(nx, ny)
     with open(path, "w") as f:
         f.write(f"3D bed of {nx}x{ny} tiles of the settled tile (z up, floor at z = 0)\n\n")
@@ -60,10 +62,7 @@ def write_lammps_data3d(path: Path, nx: int, ny: int, vel: np.ndarray | None = N
         f.write(f"0 {lx:.10g} xlo xhi\n0 {ly:.10g} ylo yhi\n0 0.6 zlo zhi\n\nAtoms # sphere\n\n")
         for k, (d, rho, x, y, z) in enumerate(atoms):
             f.write(f"{k + 1} 1 {d:.17g} {rho:.17g} {x:.17g} {y:.17g} {z:.17g}\n")
-        if vel is not None:
-            f.write("\nVelocities\n\n")
-            for k, (vx, vy, vz) in enumerate(vel):
-                f.write(f"{k + 1} {vx:.17g} {vy:.17g} {vz:.17g} 0 0 0\n")
+        write_velocities(f, vel)
     return len(atoms)
 
 
@@ -81,10 +80,7 @@ def bed3d_config(nx: int, ny: int, steps: int = 1000, threads: int | None = None
         "domain": {"periodic_x": [0.0, lx], "periodic_y": [0.0, ly]},
         "materials": {"grain": {"density": DENSITY, "friction": 0.3, "kn": PARTICLE_K,
                                 "kt": PARTICLE_K}},
-        "contact": {"normal": {"kind": "hooke"},
-                    "damping": {"kind": "mass_viscous", "gamma_n": float(GAMMA_N)},
-                    "tangential": {"kind": "linear_history", "cap": "total"},
-                    "fn_crit": "total", "lever_arm": "radius"},
+        "contact": lammps_contact(GAMMA_N),
         "particles": [{"x": float(x), "y": float(y), "z": float(z), "radius": float(d / 2),
                        "vx": float(a), "vy": float(b), "vz": float(c), "material": "grain"}
                       for (d, _, x, y, z), (a, b, c) in zip(atoms, v, strict=True)],
