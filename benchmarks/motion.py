@@ -13,8 +13,10 @@ from it only where named here, in both codes alike:
   driver with x_peak A and phase -pi/2 (v = A omega sin omega t).
 - ``discharge`` (2D only): an orifice of width 0.06 m in the floor at the bed's centre, the
   particles whose centre falls below the floor level (y < 0) removed (granflow ``sink_y: 0``;
-  LAMMPS deletes them with ``fix evaporate`` every 1000 steps, which forces a neighbour
-  rebuild each time (one per 1000 steps in its figures); the count discharged is taken as
+  LAMMPS deletes them with ``fix evaporate`` every 100 steps, which forces a neighbour
+  rebuild each time (10 per 1000 steps in its figures, ~2.5 % of its time); until deleted, a
+  particle below the floor still touches those above it, so deleting less often changes the
+  flow (1000 steps: kinetic energy 11 % apart after 18,000 steps); the count discharged is taken as
   "gone or below y = 0" in both). The column above the orifice starts moving down at 2 m/s,
   a draining bed: from rest, gravity alone would move it only 0.15 mm in the 22,000 steps of
   the full run (dt = 2.5e-7 s). LAMMPS's floor pieces are two ``fix wall/gran/region`` blocks
@@ -33,7 +35,7 @@ VIB_AMPLITUDE = 1.0e-3  # m
 VIB_FREQUENCY = 100.0  # Hz
 ORIFICE = 0.06  # m, discharge orifice width
 DRAIN_SPEED = 2.0  # m/s, initial downward speed of the column above the orifice
-EVAPORATE_EVERY = 1000  # LAMMPS: steps between deletions below the floor (each forces a rebuild)
+EVAPORATE_EVERY = 100  # LAMMPS: steps between deletions below the floor (each forces a rebuild)
 
 
 def velocities(bed: str, pos: np.ndarray, width: float) -> np.ndarray | None:

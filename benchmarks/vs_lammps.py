@@ -123,7 +123,12 @@ def lammps_deck(dim: int, tag: str, bed_name: str, data: Path, n: int, warmup: i
     _, width = bed_particles(dim, tag)
     setup = motion.lammps_floor(bed_name, setup, dim, width)
     below = "+count(all,sink)" if bed_name == "discharge" else ""
-    return (setup + "compute ke all ke\ncompute cn all contact/atom\n"
+    # kinetic energy of the particles above the floor level (LAMMPS deletes those that fell
+    # through only every EVAPORATE_EVERY steps; granflow's sink freezes them at once)
+    up = "y" if dim == 2 else "z"
+    return (setup + "compute kea all ke/atom\n"
+            f"variable kup atom c_kea*({up}>=0.0)\ncompute ke all reduce sum v_kup\n"
+            "compute cn all contact/atom\n"
             "compute zavg all reduce ave c_cn\n"
             f"variable gone equal {n}-atoms{below}\n"
             "thermo_style custom step atoms c_ke c_zavg v_gone\n"
@@ -158,7 +163,7 @@ def worker(spec: dict) -> dict:
     out = {"n": n, "wall": wall, "cpu": cpu, "rebuilds": int(iv[K.I_NREBUILDS]) - r0,
            "bytes": sim.state.nbytes() / n, "compile": sim.compile_seconds,
            "cached": bool(sim.compile_cached), "threads_line": threads_line(sim),
-           "ke": 0.5 * float(np.sum(P.mass * np.sum(P.vel**2, axis=1))),
+           "ke": 0.5 * float(np.sum((P.mass * np.sum(P.vel**2, axis=1))[P.pos[:, -1] >= 0.0])),
            "z": 2.0 * float(iv[K.I_NCONTACTS]) / n,
            "gone": motion.discharged(P.pos, P.fix, K.FIX_REMOVED)}
     out.update(phase_split(sim))
@@ -366,16 +371,22 @@ def physics_check(bed_name: str, g: dict, lmp: dict | None) -> str:
     return text
 
 
-def split_text(g: dict, steps: int) -> tuple[float, str]:
-    """(rebuild CPU us per step, 'rebuild a / pairs b / particles c CPU us per step (x% of
-    the step's CPU time)'): CPU time, as the machine may be loaded."""
+def split_text(g: dict, steps: int) -> tuple[str, str]:
+    """('a / b / c': rebuild / pair pass / particle pass in % of the step's CPU time, the long
+    text). CPU time, as the machine may be loaded. The rebuild share is its measured cost times
+    the rebuilds of the timed run; the rest of the step is shared out in proportion to the
+    passes timed one by one (on one thread the cycle is serial and fused: its passes are not
+    separate, and run faster together than timed apart)."""
     reb = g["c_rebuild_us"] * g["rebuilds"] / steps
     step_us = g["cpu"] / steps * 1e6
-    parts = reb + g["c_pairs_us"] + g["c_particles_us"]
-    return reb, (f"rebuild {reb:.0f} / pairs {g['c_pairs_us']:.0f} / particles "
-                 f"{g['c_particles_us']:.0f} CPU us per step ({parts / step_us:.0%} of the "
-                 f"step's {step_us:.0f} CPU us; one rebuild {g['c_rebuild_us']:.0f} CPU us, "
-                 f"{g['t_rebuild_us']:.0f} us wall)")
+    passes = g["c_pairs_us"] + g["c_particles_us"]
+    f_reb = min(reb / step_us, 1.0)
+    f_pairs = (1.0 - f_reb) * g["c_pairs_us"] / passes
+    short = f"{f_reb:.0%} / {f_pairs:.0%} / {1.0 - f_reb - f_pairs:.0%}"
+    return short, (f"rebuild / pairs / particles {short} of the step's {step_us:.0f} CPU us "
+                   f"(one rebuild {g['c_rebuild_us']:.0f} CPU us, {g['t_rebuild_us']:.0f} us "
+                   f"wall; passes timed apart: pairs {g['c_pairs_us']:.0f}, particles "
+                   f"{g['c_particles_us']:.0f} CPU us)")
 
 
 def ns_per(t: float, n: int, steps: int) -> float:
@@ -391,20 +402,20 @@ def row(dim, bed_name, tag, t, g, lmp, steps, check) -> str:
     lw = ns_per(lmp["wall"], lmp["n"], steps) if lmp else None
     lc = ns_per(lmp["cpu"], lmp["n"], steps) if lmp else None
     ratio = f"{lw / gw:.2f}x" if lmp else "-"
-    reb, _ = split_text(g, steps)
+    split, _ = split_text(g, steps)
     rebuilds = pair(g["rebuilds"] * 1000 / steps,
                     lmp["rebuilds"] * 1000 / steps if lmp else None, "{:.1f}")
     return (f"| {dim}D {bed_name} | {g['n']} | {t} | {pair(gw, lw)} | {pair(gc, lc)} | {ratio} "
             f"| {rebuilds} "
-            f"| {reb:.0f} / {g['c_pairs_us']:.0f} / {g['c_particles_us']:.0f} "
+            f"| {split} "
             f"| {pair(g['maxrss_kb'] / 1024, lmp['maxrss_kb'] * t / 1024 if lmp else None)} "
             f"| {check} |")
 
 
 TABLE_HEAD = ("| bed | N | threads/ranks | wall ns per particle-step, granflow / LAMMPS "
               "| CPU ns per particle-step, granflow / LAMMPS | speed ratio (LAMMPS time / "
-              "granflow time) | rebuilds per 1000 steps, granflow / LAMMPS | granflow CPU us "
-              "per step: rebuild / pairs / particles | peak RSS MB, granflow / LAMMPS | physics |\n"
+              "granflow time) | rebuilds per 1000 steps, granflow / LAMMPS | granflow CPU share: "
+              "rebuild / pairs / particles | peak RSS MB, granflow / LAMMPS | physics |\n"
               "|---|---|---|---|---|---|---|---|---|---|")
 
 
