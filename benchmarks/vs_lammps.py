@@ -152,14 +152,14 @@ def worker(spec: dict) -> dict:
         raise SystemExit(f"the config did not translate into slots: {cfg._preset_note}")
     sim = build_simulation(cfg)
     sim.compile()
-    iv, P = sim.state.S.i, sim.state.P
-    n = len(P.rad)
+    n = len(sim.state.P.rad)
     sim.start_diagnostics()  # the run's first re-sort (N >= 1000), as a run does
     sim.advance(spec["warmup"])
-    r0 = int(iv[K.I_NREBUILDS])
+    r0 = int(sim.state.S.i[K.I_NREBUILDS])
     t0, c0 = time.perf_counter(), time.process_time()
     sim.advance(spec["steps"])
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    iv, P = sim.state.S.i, sim.state.P  # after the re-sorts: they replace the arrays
     out = {"n": n, "wall": wall, "cpu": cpu, "rebuilds": int(iv[K.I_NREBUILDS]) - r0,
            "bytes": sim.state.nbytes() / n, "compile": sim.compile_seconds,
            "cached": bool(sim.compile_cached), "threads_line": threads_line(sim),
