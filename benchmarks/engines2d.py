@@ -9,9 +9,8 @@ gains against the whole-law engine the same config ran on before: particle-steps
 and their ratio, per bed size and thread count, on the static bed or, with ``--agitated``,
 the same bed given Gaussian random velocities (sigma 0.5 m/s: a dense granular gas cooling
 on its floor). The model is the bed's PFC form (``beds.bed_config``: Hooke with shear
-spring, viscous beta_n 0.2), which translates exactly; the LAMMPS-equivalent form of
-``vs_lammps.py`` (a mass-proportional dashpot that may pull, Coulomb on the total force) has
-no exact slot form and stays on the whole-law engine. Each figure is the better of two timed
+spring, viscous beta_n 0.2), which translates exactly (``vs_lammps.py`` writes LAMMPS's law
+as slots, ``beds.lammps_contact``, and has no whole-law run). Each figure is the better of two timed
 runs, in CPU time of the process on one thread (other load on the machine counts less) and
 wall time on more. Prints figures; asserts nothing.
 """

@@ -18,17 +18,18 @@ history, contact kn = kt = 5e7 N/m, friction 0.3, per-unit-mass normal dashpot g
 Each run warms up (``--warmup`` steps, not timed) and
 then times ``--steps`` steps (LAMMPS: the 'Loop time' of its second ``run``).
 
-Each granflow run is a fresh process (its peak memory, the thread count and NUMBA_CPU_NAME
-are its own; ``GRANFLOW_ADAPT_THREADS=0``: the thread count asked for is the one run). Printed
-per bed, size and thread/rank count, then as one Markdown table: wall and CPU time per
-particle-step of both codes and the ratio (LAMMPS time / granflow time: > 1 means granflow is
-faster), neighbour rebuilds per 1000 steps, granflow's time per step split into rebuild /
-pair pass / particle pass (walls, gather, integration), peak memory (resident set, kB from
-``wait4``: granflow's includes Python, numba and LLVM; LAMMPS's is its largest rank's times the
-rank count) and the engine's own bytes per particle, and a physics check: kinetic energy (and,
-discharging, particles discharged) at the end of both codes, within the tolerance printed.
-Then a force check on the 1k bed: every particle's force and torque at t0 (granflow's first
-force evaluation against LAMMPS's first step with no integrator), at rest and agitated.
+Each granflow run is a fresh process (its peak memory, the thread count and NUMBA_CPU_NAME are
+its own; ``GRANFLOW_ADAPT_THREADS=0``: the thread count asked for is the one run). Printed per
+bed, size and thread/rank count, then as one Markdown table: wall and CPU time per particle-step
+of both codes and the ratio (LAMMPS time / granflow time: > 1 means granflow is faster),
+neighbour rebuilds per 1000 steps, granflow's step split into rebuild / pair pass / particle
+pass (walls, gather, integration) as shares of its CPU time (``split_text``), peak memory
+(resident set from ``wait4``, in MB: granflow's includes Python, numba and LLVM; LAMMPS's is its
+largest rank's times the rank count) and the engine's own bytes per particle, and a physics
+check: kinetic energy (and, discharging, particles discharged) at the end of both codes, within
+the tolerance printed. Then a force check on the 1k bed: every particle's force and torque at t0
+(granflow's first force evaluation against LAMMPS's first step with no integrator), at rest and
+agitated.
 
 ``--generic``: granflow compiled for ``NUMBA_CPU_NAME=generic`` (any x86-64 CPU) instead of
 the host CPU. ``--quick``: 1k bed, 300 steps after 200: checks the harness in a few minutes
