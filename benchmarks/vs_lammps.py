@@ -447,6 +447,9 @@ def main(argv=None) -> None:
     for b in beds:
         if b not in motion.BEDS:
             raise SystemExit(f"--beds: unknown bed {b!r}; allowed: {', '.join(motion.BEDS)}")
+    if a.dim == 3 and "discharge" in beds:
+        raise SystemExit("--beds: the discharge bed is 2D only (no 3D floor with an orifice in "
+                         "both codes yet); 3D has static, agitated, vibrated")
     have_lammps = shutil.which("lmp") is not None and not a.no_lammps
     if not have_lammps and not a.no_lammps:
         print("LAMMPS not found (no 'lmp' on PATH): install it with `apt-get install lammps`; "
