@@ -66,6 +66,54 @@ def test_quiet_echo_keeps_warnings_and_failed_checks(capsys):
                                 "    [FAIL] t_c: measured 1, expected 2"]
 
 
+def test_quiet_stream_keeps_failures_with_their_explanation():
+    from granflow.cli.verbosity import QuietStream
+
+    err = io.StringIO()
+    out = QuietStream(err)
+    out.write("granflow conformance suite 1\n  PASS  C1 fine\n  FAIL  C2 broken\n")
+    out.write("        the law: f = k d\n        inputs: d = 1\n  PASS  C3 fine\nsweep: 3 ok\n")
+    out.write("sweep: FAILED r002 (lost): its worker died\nPROBLEM plugin x: import failed")
+    out.flush()
+    assert err.getvalue().splitlines() == [
+        "  FAIL  C2 broken", "        the law: f = k d", "        inputs: d = 1",
+        "sweep: FAILED r002 (lost): its worker died", "PROBLEM plugin x: import failed"]
+
+
+@pytest.mark.parametrize("argv, product", [
+    (["schema"], '"$schema"'),                      # a product on stdout is kept with -q
+    (["plugins", "--kind", "damping"], "damping:"),
+    (["new-plugin", "quiet_law"], None),              # a report ("wrote ...") is not
+])
+def test_quiet_on_every_sub_command(argv, product, tmp_path, capsys):
+    extra = ["--dir", str(tmp_path)] if argv[0] == "new-plugin" else []
+    assert main([*argv, *extra]) == 0
+    loud = capsys.readouterr().out
+    assert loud.strip()
+    if argv[0] == "new-plugin":
+        extra = ["--dir", str(tmp_path / "again")]
+    assert main(["-q", *argv, *extra]) == 0
+    got = capsys.readouterr()
+    assert got.err == ""
+    if product is None:
+        assert got.out == ""
+    else:
+        assert product in got.out and got.out == loud
+
+
+def test_quiet_and_verbose_reach_nested_sub_commands_and_errors(tmp_path, capsys):
+    missing = str(tmp_path / "missing.h5")
+    assert main(["plot", "flow", missing, "-o", str(tmp_path / "f.png"), "-q"]) == 2
+    got = capsys.readouterr()
+    assert got.out == "" and "granflow plot flow: error:" in got.err
+    for argv in (["export", missing, "-f", "csv"], ["upgrade", missing, str(tmp_path / "n.h5")]):
+        assert main(argv) == 2
+        assert "Traceback" not in capsys.readouterr().err
+        assert main(["-v", *argv]) == 2
+        err = capsys.readouterr().err
+        assert "Traceback" in err and err.rstrip().splitlines()[-1].startswith(f"granflow {argv[0]}: error:")
+
+
 def test_verbose_run_names_its_plugins_and_shows_the_traceback(tmp_path, capsys):
     out = tmp_path / "not_ours.h5"
     out.write_text("someone else's file")  # refused before anything is compiled

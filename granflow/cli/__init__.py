@@ -31,16 +31,17 @@ def build_parser() -> argparse.ArgumentParser:
                 continue
             raise
         module.add_parser(sub)
-    for sub_parser in sub.choices.values():
-        verbosity.add_arguments(sub_parser, top=False)
+    verbosity.add_to_sub_commands(parser)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Parse and dispatch. The guard here: Ctrl-C outside a run exits 130 with one line; an
-    error no sub-command expected (a bug) prints its traceback and a request to report it
-    (exit 70). Expected faults never get here (each sub-command reports them by name), except a
-    file that cannot be read or written, reported by its name (exit 2)."""
+    """Parse and dispatch, at the -q/-v level (``granflow.cli.verbosity``). The guard here:
+    Ctrl-C outside a run exits 130 with one line; an error no sub-command expected (a bug)
+    prints its traceback and a request to report it (exit 70). Expected faults never get here
+    (each sub-command reports them by name), except a file that cannot be read or written,
+    reported by its name (exit 2)."""
+    from granflow.cli import verbosity
     from granflow.cli.errors import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_SIGNAL_BASE, REPORT_LINE
 
     parser = build_parser()
@@ -49,7 +50,8 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args.func(args) or 0)
+        with verbosity.applied(args):  # -q/-v for every sub-command, in one place
+            return int(args.func(args) or 0)
     except KeyboardInterrupt:
         print("\ninterrupted", file=sys.stderr)
         return EXIT_SIGNAL_BASE + 2

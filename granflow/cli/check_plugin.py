@@ -10,6 +10,8 @@ from __future__ import annotations
 import sys
 import time
 
+from granflow.cli import verbosity
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("check-plugin", help="run the plugin conformance suite on installed plugins",
@@ -23,7 +25,6 @@ def add_parser(sub) -> None:
                    help="leave out the checks that run simulations (faster, no kernel compile)")
     p.add_argument("--pytest", action="store_true",
                    help="run the suite through pytest instead (same checks, pytest's report)")
-    p.add_argument("-v", "--verbose", action="store_true", help="show notes of passing checks")
     p.set_defaults(func=main)
 
 
@@ -35,8 +36,7 @@ def main(args) -> int:
     from granflow.testing import SUITE_VERSION, resolve, run_checks
 
     if not args.names and not args.all:
-        print("error: give a plugin name (see `granflow plugins`) or --all", file=sys.stderr)
-        return 2
+        return verbosity.fail(args, "error: give a plugin name (see `granflow plugins`) or --all")
     if args.pytest:
         import pytest
 
@@ -61,7 +61,7 @@ def main(args) -> int:
         print(f"  {MARK[r.status]} {r.check:40s} {r.law}  ({r.seconds:.2f} s)")
         if r.status not in ("passed",) and r.message:
             print("        " + r.message.replace("\n", "\n        "))
-        if args.verbose:
+        if verbosity.level(args) > 0:  # -v: the notes of passing checks too
             for n in r.notes:
                 print(f"        note: {n}")
         sys.stdout.flush()

@@ -10,8 +10,9 @@ Exit codes: 0 written, 2 bad input.
 """
 from __future__ import annotations
 
-import sys
 from pathlib import Path
+
+from granflow.cli import verbosity
 
 
 def add_parser(sub) -> None:
@@ -35,7 +36,6 @@ def main(args) -> int:
     try:
         files = export_run(run, args.format, out)
     except (OSError, ValueError) as exc:
-        print(f"granflow export: error: {exc}", file=sys.stderr)
-        return 2
+        return verbosity.fail(args, f"granflow export: error: {exc}")
     print(f"{files[0]}: {args.format} export of {run} ({len(files)} files in {out})")
     return 0

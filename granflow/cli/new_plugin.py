@@ -14,10 +14,10 @@ source for 2D and 3D) with a 2D and a 3D example. Then::
 from __future__ import annotations
 
 import re
-import sys
 from pathlib import Path
 
 from granflow.abi import ABI_VERSION, SLOTS
+from granflow.cli import verbosity
 
 FILES = {
     "pyproject.toml": '''\
@@ -443,8 +443,7 @@ def main(args) -> int:
     try:
         root = scaffold(args.name, args.dir, args.force, slot)
     except (ValueError, FileExistsError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+        return verbosity.fail(args, f"error: {exc}")
     print(f"wrote {root}/")
     for rel in _files(slot):
         print(f"  {rel.format(pkg=f'granflow_{args.name}')}")

@@ -17,7 +17,7 @@ Exit codes: 0 written, 2 bad input.
 """
 from __future__ import annotations
 
-import sys
+from granflow.cli import verbosity
 
 
 def add_parser(sub) -> None:
@@ -66,9 +66,8 @@ def flow_main(args) -> int:
 
     labels = None
     if args.window is not None and not (args.rate and args.window > 0):
-        print(f"granflow plot flow: error: --window {args.window:g}: a positive number of "
-              "seconds, with --rate", file=sys.stderr)
-        return 2
+        return verbosity.fail(args, f"granflow plot flow: error: --window {args.window:g}: a "
+                              "positive number of seconds, with --rate")
     if args.labels is not None:
         labels = [s.strip() for s in args.labels.split(",")]
     try:
@@ -76,8 +75,7 @@ def flow_main(args) -> int:
                                quantity="rate" if args.rate else "cumulative", mass=args.mass,
                                title=args.title, window=args.window, show_mean=not args.no_mean)
     except (OSError, ValueError) as exc:
-        print(f"granflow plot flow: error: {exc}", file=sys.stderr)
-        return 2
+        return verbosity.fail(args, f"granflow plot flow: error: {exc}")
     print(f"{out}: {'rate' if args.rate else 'cumulative'} discharge of {len(args.runs)} run(s)")
     return 0
 
@@ -174,8 +172,7 @@ def frame_main(args) -> int:
         limits = _parse_limits(args.limits) if args.limits else None
         s = load_snapshot(args.run, args.snapshot)
     except (OSError, ValueError) as exc:
-        print(f"granflow plot frame: error: {exc}", file=sys.stderr)
-        return 2
+        return verbosity.fail(args, f"granflow plot frame: error: {exc}")
     pos, rad = s["position"], s["radius"]
     bar = None
     walls = s["walls"] if len(s["walls"]) else None

@@ -1,8 +1,11 @@
 """``granflow plugins``: what is installed, with each plugin's parameters, units and defaults."""
 from __future__ import annotations
 
+import functools
+
 from pydantic_core import PydanticUndefined
 
+from granflow.cli import verbosity
 from granflow.numbers import NUMBER_METADATA, plain_type
 from granflow.plugin_api.registry import get_registry
 
@@ -33,39 +36,40 @@ def describe_fields(model) -> list[str]:
 
 
 def main(args) -> int:
+    say = functools.partial(print, file=verbosity.data_out())  # the product: kept with -q
     reg = get_registry()
     for kind, table in reg.plugins.items():
         if args.kind and kind != args.kind:
             continue
-        print(f"{kind}:")
+        say(f"{kind}:")
         if not table:
-            print("  (none installed)")
+            say("  (none installed)")
         for name, cls in sorted(table.items()):
             doc = (cls.__doc__ or "").strip().splitlines()
-            print(f"  {name}  [{reg.origin.get(cls, '?')}]")
+            say(f"  {name}  [{reg.origin.get(cls, '?')}]")
             if doc:
-                print(f"    {doc[0]}")
+                say(f"    {doc[0]}")
             if kind == "damping":
-                print(f"    scope: {cls.scope}")
-            print("    parameters:")
-            print("\n".join(describe_fields(cls.Params)) or "      (none)")
+                say(f"    scope: {cls.scope}")
+            say("    parameters:")
+            say("\n".join(describe_fields(cls.Params)) or "      (none)")
             if kind == "submodel":
-                print(f"    slot: {'/'.join(cls.slots())}; ABI version {cls.abi_version}")
+                say(f"    slot: {'/'.join(cls.slots())}; ABI version {cls.abi_version}")
                 if cls.MaterialParams is not None:
-                    print("    per-material parameters:")
-                    print("\n".join(describe_fields(cls.MaterialParams)))
+                    say("    per-material parameters:")
+                    say("\n".join(describe_fields(cls.MaterialParams)))
                 if cls.history:
-                    print("    contact history: " + ", ".join(
+                    say("    contact history: " + ", ".join(
                         f"{h.name} [{h.unit}] ({h.description})" for h in cls.history))
             if kind == "contact_model":
-                print("    per-material parameters:")
-                print("\n".join(describe_fields(cls.MaterialParams)))
+                say("    per-material parameters:")
+                say("\n".join(describe_fields(cls.MaterialParams)))
                 if cls.history:
-                    print("    contact history: " + ", ".join(
+                    say("    contact history: " + ", ".join(
                         f"{h.name} [{h.unit}] ({h.description})" for h in cls.history))
     if reg.problems:
-        print("problems:")
+        say("problems:")
         for p in reg.problems:
-            print(f"  {p.source}: {p.reason}")
+            say(f"  {p.source}: {p.reason}")
         return 1
     return 0

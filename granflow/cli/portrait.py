@@ -7,10 +7,9 @@ model combines them), its model-wide options and ``friction``.
 """
 from __future__ import annotations
 
-import sys
-
 import yaml
 
+from granflow.cli import verbosity
 from granflow.config.loader import ConfigError, parse_yaml
 
 
@@ -35,20 +34,17 @@ def main(args) -> int:
     for item in args.settings:
         key, sep, text = item.partition("=")
         if not sep:
-            print(f"error: --set '{item}': expected key=value", file=sys.stderr)
-            return 2
+            return verbosity.fail(args, f"error: --set '{item}': expected key=value")
         try:
             settings[key.strip()] = parse_yaml(text)
         except (ConfigError, yaml.YAMLError) as exc:
             reason = "; ".join(exc.problems) if isinstance(exc, ConfigError) else str(exc)
-            print(f"error: --set '{item}': {reason}", file=sys.stderr)
-            return 2
+            return verbosity.fail(args, f"error: --set '{item}': {reason}")
     try:
         p = portrait(args.model, settings, radius=args.radius, delta_max=args.delta_max,
                      wall=args.wall)
     except (KeyError, ValueError, PluginError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+        return verbosity.fail(args, f"error: {exc}")
     plot(p, args.output)
     extra = ", ".join(f"{k} {v:.4g}" for k, v in p.notes.items())
     print(f"{args.output}: portrait of '{args.model}' (f_n from {p.fn.min():.4g} to "

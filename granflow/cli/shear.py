@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
+
+from granflow.cli import verbosity
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -45,20 +46,15 @@ def run(args: argparse.Namespace) -> int:
     from granflow.studies import shear
 
     if (args.data is None) == (args.example is None):
-        print("granflow shear: give either DATA or --example NAME", file=sys.stderr)
-        return 2
+        return verbosity.fail(args, "granflow shear: give either DATA or --example NAME")
     try:
         if args.example:
             dataset = shear.load_example(args.example)
         else:
             dataset = shear.load_dataset(args.data, frequency_hz=args.frequency)
         results = shear.analyse(dataset, args.method)
-    except shear.ShearDataError as exc:
-        print(f"granflow shear: error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"granflow shear: error: {exc}", file=sys.stderr)
-        return 2
+    except (shear.ShearDataError, OSError) as exc:
+        return verbosity.fail(args, f"granflow shear: error: {exc}")
 
     from granflow.studies import shear_report
 
@@ -67,12 +63,12 @@ def run(args: argparse.Namespace) -> int:
         try:
             written = shear_report.write_report(results, args.out)
         except OSError as exc:
-            print(f"granflow shear: cannot write report to {args.out}: {exc}", file=sys.stderr)
-            return 2
+            return verbosity.fail(args, f"granflow shear: cannot write report to {args.out}: "
+                                  f"{exc}")
     if args.json:
-        print(json.dumps(results.to_dict(), indent=2))
-    else:
-        print(shear_report.summary(results))
+        print(json.dumps(results.to_dict(), indent=2), file=verbosity.data_out())
+    else:  # the results are the product: kept with -q; the note on the report is not
+        print(shear_report.summary(results), file=verbosity.data_out())
         if written:
             print(f"\nReport ({len(written)} files) written to {args.out}")
     return 0

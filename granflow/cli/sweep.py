@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sys
 
+from granflow.cli import verbosity
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("sweep", help="run a parameter study (a base config, parameters varied) "
@@ -31,13 +33,11 @@ def main(args) -> int:
     for name in ("workers", "threads_per_worker"):
         v = getattr(args, name)
         if v is not None and v < 1:
-            print(f"error: --{name.replace('_', '-')} must be at least 1", file=sys.stderr)
-            return 2
+            return verbosity.fail(args, f"error: --{name.replace('_', '-')} must be at least 1")
     try:
         plan = prepare(args.sweep, args.directory, args.threads_per_worker)
     except SweepError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+        return verbosity.fail(args, f"error: {exc}")
     if args.dry_run:
         what = {"new": "to run", "interrupted": "to resume", "finished": "finished (skip)"}
         for fill in plan.fills:
@@ -56,15 +56,14 @@ def main(args) -> int:
         print("note: --workers sizes a LocalCluster; with --scheduler the cluster's workers "
               "are used", file=sys.stderr)
     try:
-        out = run_sweep(plan, scheduler=args.scheduler, workers=args.workers)
+        out = run_sweep(plan, scheduler=args.scheduler, workers=args.workers,
+                        stream=verbosity.report_stream(args, sys.stderr))
     except SweepError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+        return verbosity.fail(args, f"error: {exc}")
     except (OSError, TimeoutError) as exc:
         if not args.scheduler:
             raise
-        print(f"error: cannot use the scheduler {args.scheduler}: {exc}", file=sys.stderr)
-        return 2
+        return verbosity.fail(args, f"error: cannot use the scheduler {args.scheduler}: {exc}")
     except KeyboardInterrupt:
         print(f"\ninterrupted: {plan.directory / 'summary.csv'} holds the runs done so far; "
               "run the sweep again to continue (finished runs are skipped)", file=sys.stderr)

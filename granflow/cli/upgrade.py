@@ -7,7 +7,7 @@ Writes NEW.h5 (and its XDMF sidecar) with the snapshots of OLD.h5 in ``/particle
 """
 from __future__ import annotations
 
-import sys
+from granflow.cli import verbosity
 
 
 def add_parser(sub) -> None:
@@ -24,7 +24,6 @@ def main(args) -> int:
     try:
         new = upgrade(args.old, args.new)
     except (OSError, ValueError) as exc:
-        print(f"granflow upgrade: error: {exc}", file=sys.stderr)
-        return 2
+        return verbosity.fail(args, f"granflow upgrade: error: {exc}")
     print(f"{new}: {args.old} in the H5MD layout")
     return 0

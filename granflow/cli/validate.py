@@ -4,6 +4,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from granflow.cli import verbosity
 from granflow.cli.errors import InputError, check_config_file, check_overrides
 from granflow.config.loader import ConfigError, load_config
 
@@ -22,8 +23,7 @@ def main(args) -> int:
         check_overrides(args.overrides)
         cfg = load_config(args.config, args.overrides)
     except (ConfigError, InputError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+        return verbosity.fail(args, f"error: {exc}")
     if cfg.generate is not None:
         src = f"particles generated in '{cfg.generate.region}' at porosity {cfg.generate.porosity}"
     elif cfg.start_from is not None:
@@ -35,8 +35,7 @@ def main(args) -> int:
         src = f"particles packed in a {cfg.pack.region.kind}"
     else:
         src = f"{len(cfg.particles)} particles"
-    if not getattr(args, "quiet", False):
-        print(f"{args.config}: valid ({src}, {len(cfg.all_walls())} walls, {_contact(cfg)})")
+    print(f"{args.config}: valid ({src}, {len(cfg.all_walls())} walls, {_contact(cfg)})")
     return 0
 
 

@@ -924,7 +924,7 @@ def _report(out: Outcome, plan: Plan, stream) -> None:
               + " (names: RunResult.measured, the /summary attributes of run.h5)", file=stream)
     bad = [r for r in out.rows if r["status"] != "ok"]
     for r in bad:
-        print(f"sweep: {r['run_id']} {r['status']}: {r['error']}", file=stream)
+        print(f"sweep: FAILED {r['run_id']} ({r['status']}): {r['error']}", file=stream)
     print(f"sweep: {out.count(status='ok')} ok, {len(bad)} not; summary {out.csv} and "
           f"{out.h5.name}" + (f", plot {out.plot.name}" if out.plot else ""), file=stream)
 
