@@ -71,6 +71,23 @@ def test_wrong_type_fails(validator, rel):
     assert any("'high'" in m for m in errors(validator, bad_material))
 
 
+@pytest.mark.parametrize("rel", ["thesis/case2_head_on_tension.yaml",
+                                 "hopper/small/discharge_50hz.yaml"])
+def test_misspelt_material_key_fails(validator, rel):
+    """Materials take the installed laws' per-material keys only: a typo is flagged, in a
+    complete config and in a variant; another installed law's key is accepted (which keys
+    suit the chosen law is granflow validate's check)."""
+    raw = load(rel)
+    first = next(iter(raw.setdefault("materials", {"steel": {}})))
+    raw["materials"][first] = {**(raw["materials"][first] or {}), "kn_typo": 1e6}
+    assert any("kn_typo" in m for m in errors(validator, raw))
+    raw["materials"][first].pop("kn_typo")
+    raw["materials"][first]["youngs_modulus"] = 7e10
+    assert errors(validator, raw) == []
+    raw["materials"][first]["youngs_modulus"] = -1.0
+    assert errors(validator, raw)
+
+
 def test_variant_may_give_mappings_in_part_but_lists_whole(validator):
     variant = load("hopper/small/discharge_50hz.yaml")
     # a partial mapping: only the key that changes

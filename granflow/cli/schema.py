@@ -7,8 +7,10 @@ from __future__ import annotations
 
 import json
 
-from granflow.config.json_schema import editor_schema
+from granflow.cli import verbosity
+from granflow.config.json_schema import editor_schema, material_keys
 from granflow.config.schema import config_model
+from granflow.plugin_api.registry import get_registry
 
 
 def add_parser(sub) -> None:
@@ -21,10 +23,11 @@ def add_parser(sub) -> None:
 
 def main(args) -> int:
     schema = config_model().model_json_schema()
-    text = json.dumps(schema if args.model else editor_schema(schema), indent=2)
+    text = json.dumps(schema if args.model else editor_schema(schema, material_keys(get_registry())),
+                      indent=2)
     if args.output:
         with open(args.output, "w") as f:
             f.write(text + "\n")
     else:
-        print(text)
+        print(text, file=verbosity.data_out())  # the product: kept with -q
     return 0

@@ -13,7 +13,10 @@ part. So the editor schema differs from the model's schema in three ways:
   keys are merged onto the base's), down to any depth, while each list it gives replaces the
   base's list and so is checked as complete; unions become ``anyOf`` (partial members can
   overlap);
-* ``$schema`` (draft 2020-12) and ``$id`` say what the document is.
+* ``$schema`` (draft 2020-12) and ``$id`` say what the document is;
+* ``materials`` take ``density``, ``friction`` and the per-material keys of the installed
+  contact models and sub-models (:func:`material_keys`) and nothing else, so an editor flags a
+  misspelt key; whether a key suits the chosen law is checked by ``granflow validate``.
 
 Wrong keys (``additionalProperties: false``), wrong types and out-of-range values fail in
 both cases. See docs/getting-started.md for the editor setup.
@@ -21,6 +24,7 @@ both cases. See docs/getting-started.md for the editor setup.
 from __future__ import annotations
 
 import copy
+import json
 
 DRAFT = "https://json-schema.org/draft/2020-12/schema"
 SCHEMA_ID = "urn:granflow:config-schema"
@@ -31,10 +35,43 @@ EXTENDS = {"type": "string", "title": "Extends",
                           "its mappings key by key, everything else replaced"}
 
 
-def editor_schema(model_schema: dict) -> dict:
-    """The editor schema for ``model_schema`` (``RunConfig.model_json_schema()``)."""
+def material_keys(registry) -> dict[str, dict]:
+    """Every per-material key of the installed contact models and sub-models (``registry``:
+    ``granflow.plugin_api.registry.Registry``), each with its JSON Schema (one model's, or
+    ``anyOf`` where models bound it differently) and the models that take it."""
+    found: dict[str, list[tuple[str, dict]]] = {}
+    for kind in ("contact_model", "submodel"):
+        for name, cls in sorted(registry.plugins.get(kind, {}).items()):
+            params = getattr(cls, "MaterialParams", None)
+            if params is None:
+                continue
+            props = params.model_json_schema().get("properties", {})
+            for key, schema in props.items():
+                plain = {k: v for k, v in schema.items() if k not in ("title", "description")}
+                found.setdefault(key, []).append((f"{kind} {name}", plain))
+    out = {}
+    for key, uses in found.items():
+        kinds = [json.loads(k) for k in dict.fromkeys(json.dumps(s, sort_keys=True)
+                                                       for _, s in uses)]
+        if any("$ref" in json.dumps(k) for k in kinds):
+            schema = {}  # a nested model of a plugin's: left to granflow validate
+        else:
+            schema = kinds[0] if len(kinds) == 1 else {"anyOf": kinds}
+        schema["description"] = "per-material key of " + ", ".join(u for u, _ in uses)
+        out[key] = schema
+    return out
+
+
+def editor_schema(model_schema: dict, materials: dict[str, dict] | None = None) -> dict:
+    """The editor schema for ``model_schema`` (``RunConfig.model_json_schema()``); with
+    ``materials`` (:func:`material_keys`), a material takes only those keys besides its
+    own."""
     full = copy.deepcopy(model_schema)
     defs = full.pop("$defs", {})
+    if materials is not None and "Material" in defs:
+        mat = defs["Material"]
+        mat["properties"] = {**materials, **mat.get("properties", {})}
+        mat["additionalProperties"] = False
     # top level: no required sections, 'extends' allowed
     complete = {k: v for k, v in full.items() if k != "required"}
     variant_defs: dict[str, dict] = {}
