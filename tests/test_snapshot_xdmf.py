@@ -1,7 +1,8 @@
 """Snapshots of both engines (whole-law 2D, slots 2D and 3D) read back through VTK's XDMF
 reader, as ParaView reads them: velocity, force, id, material and the removed flag arrive on the
 particles with the values of the HDF5 file and of the physics (free fall, sink), and the walls
-present at each time arrive as a second grid (a removed wall disappears, a moving one moves)."""
+present at each time arrive as a second grid (a removed wall disappears, a moving one moves), and
+one frame renders from those grids off screen."""
 from __future__ import annotations
 
 import h5py
@@ -128,3 +129,83 @@ def test_plot_frame_reader_uses_the_snapshot_walls(case):
     first, last = load_snapshot(path, 0), load_snapshot(path, -1)
     assert len(first["walls"]) == 4 and len(last["walls"]) == 2  # the lid's two segments gone
     assert last["velocity"].shape == (5, 3) and last["walls"].shape == (2, 2, 2)
+
+
+def _render(blocks, size=200):
+    """An off-screen picture (H, W, 3 uint8) of a 2D snapshot as ParaView draws it from the
+    XDMF reader's grids: particles as disks of their radius (flat red), walls as lines (flat
+    grey) on black, seen along -z with a parallel camera; the renderer and its window, for
+    projections."""
+    disk = vtk.vtkSphereSource()
+    disk.SetThetaResolution(24)
+    disk.SetPhiResolution(12)
+    disk.SetRadius(1.0)  # scaled by the radius array
+    glyph = vtk.vtkGlyph3D()
+    glyph.SetInputData(blocks["particles"])
+    glyph.SetInputArrayToProcess(0, 0, 0, vtk.vtkDataObject.FIELD_ASSOCIATION_POINTS, "radius")
+    glyph.SetSourceConnection(disk.GetOutputPort())
+    glyph.SetScaleModeToScaleByScalar()
+    glyph.SetScaleFactor(1.0)
+    ren = vtk.vtkRenderer()
+    ren.SetBackground(0, 0, 0)
+    for source, colour in ((glyph, (1, 0, 0)), (blocks.get("walls"), (0.5, 0.5, 0.5))):
+        if source is None:
+            continue
+        mapper = vtk.vtkDataSetMapper()
+        mapper.ScalarVisibilityOff()
+        if isinstance(source, vtk.vtkAlgorithm):
+            mapper.SetInputConnection(source.GetOutputPort())
+        else:
+            mapper.SetInputData(source)
+        actor = vtk.vtkActor()
+        actor.SetMapper(mapper)
+        prop = actor.GetProperty()
+        prop.SetColor(*colour)
+        prop.SetAmbient(1.0)
+        prop.SetDiffuse(0.0)
+        prop.SetLineWidth(3)
+        ren.AddActor(actor)
+    win = vtk.vtkRenderWindow()
+    win.SetOffScreenRendering(1)
+    win.AddRenderer(ren)
+    win.SetSize(size, size)
+    ren.GetActiveCamera().ParallelProjectionOn()
+    ren.ResetCamera()
+    win.Render()
+    grab = vtk.vtkWindowToImageFilter()
+    grab.SetInput(win)
+    grab.SetInputBufferTypeToRGB()
+    grab.Update()
+    image = vtk_to_numpy(grab.GetOutput().GetPointData().GetScalars())
+    return image.reshape(size, size, 3)[::-1], ren, win  # rows from the top; the window
+    # stays alive for the renderer's world-to-display projection
+
+
+def test_one_frame_renders_from_the_xdmf_grids(case):
+    """What ParaView shows: every particle of the last snapshot where its centre projects,
+    and the walls present (the issue's 'render one frame' check)."""
+    name, path, _ = case
+    if name.endswith("3d"):
+        pytest.skip("the picture check is 2D (seen along -z)")
+    blocks = read_xdmf(path)[max(read_xdmf(path))]
+    image, ren, _win = _render(blocks)
+    if not image.any():
+        pytest.skip("VTK cannot render off screen here (no EGL or OSMesa)")
+    red = (image[..., 0] > 200) & (image[..., 1] < 60)
+    grey = (np.abs(image.astype(int) - 128) < 30).all(axis=-1)
+    pts = vtk_to_numpy(blocks["particles"].GetPoints().GetData())
+    radius = point_array(blocks["particles"], "radius")
+    h = image.shape[0]
+
+    def pixel(point):
+        ren.SetWorldPoint(*point, 1.0)
+        ren.WorldToDisplay()
+        x, y, _ = ren.GetDisplayPoint()
+        return h - 1 - round(y), round(x)
+
+    for p, r in zip(pts, radius, strict=True):  # red within half a radius of the centre
+        (row, col), (_, edge) = pixel(p), pixel(p + [r, 0.0, 0.0])
+        k = max(1, (edge - col) // 2)
+        assert red[row - k:row + k + 1, col - k:col + k + 1].any(), f"no particle drawn at {p}"
+    assert grey.sum() > 50  # the walls (floor and slider) are drawn
+    assert red.sum() < 0.5 * red.size  # not a picture filled with one colour
