@@ -1,6 +1,6 @@
 """Regenerate the vibrated-hopper figures in docs/figures/hopper/ (docs/hopper.md).
 
-    python docs/scripts/make_hopper_figures.py            # the small hopper (~10 min, 2 cores)
+    python docs/scripts/make_hopper_figures.py            # the small hopper (10-40 min, 1 thread)
     python docs/scripts/make_hopper_figures.py --only fill,discharge   # those runs' figures
     python docs/scripts/make_hopper_figures.py --full     # also plot the full-size runs, if
                                                           # runs/hopper/{fill,discharge}.h5 exist
