@@ -30,4 +30,5 @@ def test_the_check_notices_a_changed_excerpt(monkeypatch):
     fast = "[##   ]  50.0%  t = 1 / 2 s  ETA 0:00:01\n  done: 9 steps\n"
     slow = ("[#    ]  10.0%  t = 1 / 2 s  ETA 0:00:09\n...\n"
             "[#### ]  90.0%  t = 1 / 2 s  ETA 0:00:01\n  done: 9 steps\n")
-    assert page.masked(fast) == page.masked(slow)
+    assert page.masked(fast) == page.masked(slow) == page.masked("  done: 9 steps\n")  # none:
+    # a fast run prints no progress line, the same run under load one or more

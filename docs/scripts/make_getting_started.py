@@ -92,15 +92,18 @@ def regenerate(text: str) -> str:
 
 
 def masked(text: str) -> list[str]:
-    """The page's lines with what changes from run to run masked; a run of progress lines
-    (with the ``...`` of a kept excerpt) counts as one, since how many a run prints depends on
-    the machine's speed."""
+    """The page's lines with what changes from run to run masked; progress lines (with the
+    ``...`` of a kept excerpt next to them) are left out, since how many a run prints, none
+    included, depends on the machine's speed and load."""
     out: list[str] = []
+    after_progress = False
     for line in text.splitlines():
         for pattern, repl in VOLATILE:
             line = pattern.sub(repl, line)
-        if line in ("[progress]", "...") and out and out[-1] == "[progress]":
+        if line == "[progress]" or (line == "..." and after_progress):
+            after_progress = True
             continue
+        after_progress = False
         out.append(line)
     return out
 
