@@ -22,6 +22,7 @@ import pytest
 import yaml
 
 from granflow.cli import main as cli
+from granflow.cli.verbosity import QuietStream
 from granflow.config import validate
 from granflow.engine.simulation import RunInterrupted
 from granflow.experiment import run_experiment
@@ -241,6 +242,11 @@ def test_failing_run_is_reported_and_the_others_finish(shared, tmp_path):
     bad = out.rows[1]
     assert "RuntimeError: boom: this run was made to fail" in bad["error"]
     assert "boom" in stream.getvalue() and bad["run_id"] in stream.getvalue()
+    quiet = io.StringIO()  # what `granflow -q sweep` keeps of that report: the failed run
+    QuietStream(quiet).write(stream.getvalue())
+    kept = quiet.getvalue()
+    assert f"sweep: FAILED {bad['run_id']} (failed): " in kept and "boom" in kept
+    assert "ok, 1 not" not in kept and out.rows[0]["run_id"] not in kept
     log = plan.run_dir(plan.runs[1]) / "run.log"
     assert "Traceback" in log.read_text() and headers(log) == 1  # not retried by dask
     rows = read_csv(out.csv)
