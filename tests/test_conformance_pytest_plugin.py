@@ -72,3 +72,17 @@ def test_check_plugin_cli(capsys, argv, code, words):
     for w in words:
         found = w.search(out) if isinstance(w, re.Pattern) else w in out
         assert found, (w, out)
+
+
+def test_check_plugin_pytest_runs_the_suite_only(tmp_path, monkeypatch, capsys):
+    """``granflow check-plugin --pytest`` with the plugin's pytest11 entry point installed: it
+    starts (the plugin is not registered twice) and collects the suite only, not the current
+    folder (which here holds a failing test)."""
+    from granflow.cli import main
+
+    (tmp_path / "test_elsewhere.py").write_text("def test_not_ours():\n    assert False\n")
+    monkeypatch.chdir(tmp_path)
+    rc = main(["check-plugin", "contact_model.hooke", "--pytest", "--no-engine", "--check", "C1_"])
+    out = capsys.readouterr().out
+    assert rc == 0, out
+    assert "contact_model.hooke" in out and "1 passed" in out and "test_not_ours" not in out

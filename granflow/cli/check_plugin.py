@@ -43,7 +43,10 @@ def main(args) -> int:
         opts = [f"--granflow-target={n}" for n in (args.names or ["all"])]
         opts += [f"--granflow-check={c}" for c in args.check]
         opts += ["--granflow-no-engine"] if args.no_engine else []
-        return int(pytest.main(["-q", "-p", "granflow.testing.pytest_plugin", *opts]))
+        from granflow.testing.pytest_plugin import SUITE_FILE
+
+        # the suite file as the one path: else pytest collects the current folder too
+        return int(pytest.main(["-q", *_load_pytest_plugin(), str(SUITE_FILE), *opts]))
     res = resolve(None if args.all else args.names)
     print(f"granflow conformance suite {SUITE_VERSION}")
     for prob in res.problems:
@@ -77,3 +80,18 @@ def main(args) -> int:
     if bad:
         print("failed: " + ", ".join(f"{r.plugin} {r.check}" for r in bad))
     return 1 if bad or res.problems else 0
+
+
+PYTEST_PLUGIN = "granflow.testing.pytest_plugin"
+
+
+def _load_pytest_plugin() -> list[str]:
+    """``-p`` for the suite's pytest plugin, unless pytest loads it anyway from granflow's
+    ``pytest11`` entry point (naming it twice makes pytest refuse to start)."""
+    import os
+    from importlib.metadata import entry_points
+
+    if not os.environ.get("PYTEST_DISABLE_PLUGIN_AUTOLOAD") and any(
+            ep.value == PYTEST_PLUGIN for ep in entry_points(group="pytest11")):
+        return []
+    return ["-p", PYTEST_PLUGIN]
