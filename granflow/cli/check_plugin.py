@@ -10,6 +10,8 @@ from __future__ import annotations
 import sys
 import time
 
+from granflow.cli import verbosity
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("check-plugin", help="run the plugin conformance suite on installed plugins",
@@ -23,7 +25,6 @@ def add_parser(sub) -> None:
                    help="leave out the checks that run simulations (faster, no kernel compile)")
     p.add_argument("--pytest", action="store_true",
                    help="run the suite through pytest instead (same checks, pytest's report)")
-    p.add_argument("-v", "--verbose", action="store_true", help="show notes of passing checks")
     p.set_defaults(func=main)
 
 
@@ -35,15 +36,17 @@ def main(args) -> int:
     from granflow.testing import SUITE_VERSION, resolve, run_checks
 
     if not args.names and not args.all:
-        print("error: give a plugin name (see `granflow plugins`) or --all", file=sys.stderr)
-        return 2
+        return verbosity.fail(args, "error: give a plugin name (see `granflow plugins`) or --all")
     if args.pytest:
         import pytest
 
         opts = [f"--granflow-target={n}" for n in (args.names or ["all"])]
         opts += [f"--granflow-check={c}" for c in args.check]
         opts += ["--granflow-no-engine"] if args.no_engine else []
-        return int(pytest.main(["-q", "-p", "granflow.testing.pytest_plugin", *opts]))
+        from granflow.testing.pytest_plugin import SUITE_FILE
+
+        # the suite file as the one path: else pytest collects the current folder too
+        return int(pytest.main(["-q", *_load_pytest_plugin(), str(SUITE_FILE), *opts]))
     res = resolve(None if args.all else args.names)
     print(f"granflow conformance suite {SUITE_VERSION}")
     for prob in res.problems:
@@ -61,7 +64,7 @@ def main(args) -> int:
         print(f"  {MARK[r.status]} {r.check:40s} {r.law}  ({r.seconds:.2f} s)")
         if r.status not in ("passed",) and r.message:
             print("        " + r.message.replace("\n", "\n        "))
-        if args.verbose:
+        if verbosity.level(args) > 0:  # -v: the notes of passing checks too
             for n in r.notes:
                 print(f"        note: {n}")
         sys.stdout.flush()
@@ -77,3 +80,18 @@ def main(args) -> int:
     if bad:
         print("failed: " + ", ".join(f"{r.plugin} {r.check}" for r in bad))
     return 1 if bad or res.problems else 0
+
+
+PYTEST_PLUGIN = "granflow.testing.pytest_plugin"
+
+
+def _load_pytest_plugin() -> list[str]:
+    """``-p`` for the suite's pytest plugin, unless pytest loads it anyway from granflow's
+    ``pytest11`` entry point (naming it twice makes pytest refuse to start)."""
+    import os
+    from importlib.metadata import entry_points
+
+    if not os.environ.get("PYTEST_DISABLE_PLUGIN_AUTOLOAD") and any(
+            ep.value == PYTEST_PLUGIN for ep in entry_points(group="pytest11")):
+        return []
+    return ["-p", PYTEST_PLUGIN]
