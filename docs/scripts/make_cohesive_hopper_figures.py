@@ -3,14 +3,19 @@ sweeps (configs/sweeps/cohesive_hopper_*.yaml).
 
     granflow sweep configs/sweeps/cohesive_hopper_coarse.yaml      # the coarse study (here)
     python docs/scripts/make_cohesive_hopper_figures.py            # its figures and table
+    python docs/scripts/make_cohesive_hopper_figures.py --replicas # the replica sweep (3 seeds)
+                                                                   # and the half hopper's
     python docs/scripts/make_cohesive_hopper_figures.py --full     # the full study's sweeps
 
 Each sweep directory's ``summary.csv`` gives one row per discharge (the Bond number from
 contact_model.f0, the vibration from the driver's frequency and v_peak, the arching and flow
 outputs). Figures: the flow/no-flow map over (Bo, Gamma = 2 pi f v_peak / g), with the number of
-replicas that were blocked at the end; the particles discharged vs Gamma per Bond number (mean
-and standard deviation over the seeds); pulsed vs continuous where both sweeps exist; and the
-arch pictures of one run copied next to them. A markdown table of every point is printed.
+replicas that were blocked at the end; the particles discharged vs Gamma per Bond number (the
+mean over the seeds with its two-sided 95 % Student-t interval, mean +- t(0.975, n - 1) s /
+sqrt(n)); pulsed vs continuous where both sweeps exist; and the arch pictures of one run (one
+whose arch broke, where there is one) copied next to them. Markdown tables of every run and of
+every point (mean, standard error, t-interval) are printed; with --replicas also the half
+hopper's particles discharged against half the full hopper's (Welch's t-test).
 """
 from __future__ import annotations
 
@@ -82,8 +87,22 @@ def flow_map(pts: dict, title: str, path: Path) -> None:
     fig.savefig(path, dpi=120)
 
 
+def interval(vals: list[float], level: float = 0.95) -> tuple[float, float, float]:
+    """(mean, standard error, half-width of the two-sided Student-t interval at ``level``) of
+    replicas; the error terms are nan for a single replica."""
+    from scipy import stats
+
+    n = len(vals)
+    mean = sum(vals) / n
+    if n < 2:
+        return mean, math.nan, math.nan
+    se = math.sqrt(sum((v - mean) ** 2 for v in vals) / (n - 1) / n)
+    return mean, se, float(stats.t.ppf(0.5 + level / 2, n - 1)) * se
+
+
 def rate_plot(series: dict[str, dict], path: Path) -> None:
-    """Particles discharged vs Gamma, one line per (label, Bo), mean +- std over replicas."""
+    """Particles discharged vs Gamma, one line per (label, Bo): the mean over the replicas
+    with its 95 % t-interval (no bar for a single replica)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -93,16 +112,14 @@ def rate_plot(series: dict[str, dict], path: Path) -> None:
     for label, pts in series.items():
         by_bo = defaultdict(list)
         for (bo, gam), reps in pts.items():
-            vals = [num(r, "arching.discharged") for r in reps]
-            mean = sum(vals) / len(vals)
-            std = math.sqrt(sum((v - mean) ** 2 for v in vals) / max(1, len(vals) - 1))
-            by_bo[bo].append((gam, mean, std if len(vals) > 1 else 0.0))
+            mean, _, half = interval([num(r, "arching.discharged") for r in reps])
+            by_bo[bo].append((gam, mean, 0.0 if math.isnan(half) else half))
         for bo, rows in sorted(by_bo.items()):
             rows.sort()
             ax.errorbar([r[0] for r in rows], [r[1] for r in rows], yerr=[r[2] for r in rows],
                         marker="o", capsize=3, label=f"{label}, Bo = {bo:g}")
     ax.set_xlabel("vibration intensity Gamma = 2 pi f v_peak / g")
-    ax.set_ylabel("particles discharged")
+    ax.set_ylabel("particles discharged (mean, 95 % t-interval)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()
@@ -125,10 +142,54 @@ def table(pts: dict, label: str) -> list[str]:
     return lines
 
 
+def point_table(pts: dict, label: str) -> list[str]:
+    """One line per (Bo, Gamma): replicas, blocked at the end, particles discharged (mean,
+    standard error, 95 % t-interval), arches formed and broken, mean time of the first arch."""
+    lines = []
+    for (bo, gam), reps in sorted(pts.items()):
+        mean, se, half = interval([num(r, "arching.discharged") for r in reps])
+        arched = [num(r, "arching.t_first_arch") for r in reps if num(r, "arching.arched") == 1]
+        broke = sum(math.isfinite(num(r, "arching.t_break")) for r in reps)
+        blocked = sum(num(r, "arching.blocked_at_end") == 1 for r in reps)
+        t_arch = f"{sum(arched) / len(arched):.3f}" if arched else "-"
+        err = "-" if math.isnan(se) else f"{se:.1f}"
+        ci = "-" if math.isnan(half) else f"{mean - half:.1f} - {mean + half:.1f}"
+        lines.append(f"| {label} | {bo:g} | {gam:.2f} | {len(reps)} | {blocked}/{len(reps)} | "
+                     f"{mean:.1f} | {err} | {ci} | {len(arched)} | {broke} | {t_arch} |")
+    return lines
+
+
+POINT_HEAD = ["| sweep | Bo | Gamma | replicas | blocked at the end | discharged (mean) | "
+              "standard error | 95 % t-interval | arched | arch broke | t first arch, mean (s) |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
+
+
+def half_table(full: dict, half: dict) -> list[str]:
+    """The half hopper's particles discharged against half the full hopper's at the same
+    (Bo, Gamma = 0): means +- standard errors and Welch's t-test of the difference."""
+    from scipy import stats
+
+    lines = ["| Bo | full hopper (mean +- SE) | half of it | half hopper (mean +- SE) | "
+             "difference | Welch p |", "|---|---|---|---|---|---|"]
+    for key in sorted(set(full) & set(half)):
+        f = [num(r, "arching.discharged") for r in full[key]]
+        h = [num(r, "arching.discharged") for r in half[key]]
+        fm, fse, _ = interval(f)
+        hm, hse, _ = interval(h)
+        p = (float(stats.ttest_ind(h, [v / 2 for v in f], equal_var=False).pvalue)
+             if min(len(f), len(h)) > 1 and (fse > 0 or hse > 0) else math.nan)
+        lines.append(f"| {key[0]:g} | {fm:.1f} +- {fse:.1f} ({len(f)}) | {fm / 2:.1f} +- "
+                     f"{fse / 2:.1f} | {hm:.1f} +- {hse:.1f} ({len(h)}) | {hm - fm / 2:+.1f} | "
+                     + ("-" if math.isnan(p) else f"{p:.2f}") + " |")
+    return lines
+
+
 def copy_pictures(directory: Path, rows: list[dict], stem: str) -> list[str]:
-    """The arch pictures of the first run that has them, as FIG/<stem>_<name>.png."""
+    """The arch pictures of one run as FIG/<stem>_<name>.png: the first run whose arch broke
+    (it has a ``_broken`` picture), else the first run that has any."""
     out = []
-    for r in rows:
+    broken = [r for r in rows if list((directory / r["run_id"] / "run_arches").glob("*_broken.png"))]
+    for r in broken + rows:
         d = directory / r["run_id"] / "run_arches"
         if d.is_dir():
             for png in sorted(d.glob("*.png")):
@@ -143,13 +204,17 @@ def copy_pictures(directory: Path, rows: list[dict], stem: str) -> list[str]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--full", action="store_true", help="the full study's sweeps")
+    ap.add_argument("--replicas", action="store_true", help="the replica sweep (three seeds "
+                    "per point) and the half-hopper sweep")
     ap.add_argument("--runs", default="runs/sweeps", help="where the sweeps' directories are")
     args = ap.parse_args()
     FIG.mkdir(parents=True, exist_ok=True)
     runs = Path(args.runs)
     names = (["cohesive_hopper_reference", "cohesive_hopper_continuous", "cohesive_hopper_pulsed"]
-             if args.full else ["cohesive_hopper_coarse"])
-    series, head = {}, True
+             if args.full else ["cohesive_hopper_replicas", "cohesive_hopper_half"]
+             if args.replicas else ["cohesive_hopper_coarse"])
+    stem = "full" if args.full else "replicas" if args.replicas else "coarse"
+    series, head, point_lines = {}, True, []
     for name in names:
         rows = read(runs / name)
         if not rows:
@@ -157,8 +222,8 @@ def main() -> None:
                   f"configs/sweeps/{name}.yaml first)")
             continue
         label = name.removeprefix("cohesive_hopper_")
-        pts = points(rows, 0.0 if label == "reference" else None,
-                     0.0 if label == "reference" else None)
+        still = label in ("reference", "half")  # no wall driver in these sweeps' base configs
+        pts = points(rows, 0.0 if still else None, 0.0 if still else None)
         series[label] = pts
         flow_map(pts, name, FIG / f"{name}_map.png")
         if head:
@@ -167,10 +232,14 @@ def main() -> None:
             print("|---|---|---|---|---|---|---|---|---|---|---|")
             head = False
         print("\n".join(table(pts, label)))
+        point_lines += point_table(pts, label)
         for png in copy_pictures(runs / name, rows, name):
             print(f"picture: docs/figures/cohesive_hopper/{png}")
     if series:
-        rate_plot(series, FIG / f"{'full' if args.full else 'coarse'}_discharged.png")
+        print("\n" + "\n".join(POINT_HEAD + point_lines))
+        if "replicas" in series and "half" in series:
+            print("\n" + "\n".join(half_table(series["replicas"], series["half"])))
+        rate_plot(series, FIG / f"{stem}_discharged.png")
         print(f"figures in {FIG.relative_to(ROOT)}")
 
 
