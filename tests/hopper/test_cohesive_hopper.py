@@ -1,10 +1,9 @@
-"""The shipped cohesive small hopper (configs/hopper/cohesive/small/) end to end, on the
-whole-law engine (the config as written; the slot engine does not reproduce the arching yet,
-docs/studies/cohesive-hopper.md): one fill, then the discharge with cohesion (Bo = 20) arches
-over the outlet, the same fill without cohesion flows, and insert vibration (Gamma = 6.4)
-delays the arch and lets many more disks out (the coarse sweep: 46 instead of 3; it did not
-keep the outlet open). Each discharge is cut to 0.6 s; slow (a fill and three discharges,
-minutes on two cores)."""
+"""The shipped cohesive small hopper (configs/hopper/cohesive/small/) end to end, on the slot
+engine (the short-form config translated to slots, as `granflow run` runs it): one fill, then
+the discharge with cohesion (Bo = 20) arches over the outlet, the same fill without cohesion
+flows, and insert vibration (Gamma = 6.4) lets more disks out before any arch
+(docs/studies/cohesive-hopper.md, the replica sweep). Each discharge is cut to 0.6 s; slow (a
+fill and three discharges, minutes on two cores)."""
 from __future__ import annotations
 
 import pytest
@@ -24,7 +23,7 @@ def _run(name: str, tmp, overrides=()):
     raw["diagnostics"] = [d for d in raw["diagnostics"] if d["kind"] != "pictures"]
     for d in raw["diagnostics"]:
         d.pop("pictures", None)
-    cfg = validate(raw).as_written()  # the whole-law engine
+    cfg = validate(raw)  # the short form translated to slots: the slot engine
     return run_experiment(cfg, out, echo=lambda *_: None, progress=False).measured
 
 
