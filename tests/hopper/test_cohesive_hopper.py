@@ -1,9 +1,10 @@
 """The shipped cohesive small hopper (configs/hopper/cohesive/small/) end to end, on the slot
 engine (the short-form config translated to slots, as `granflow run` runs it): one fill, then
 the discharge with cohesion (Bo = 20) arches over the outlet, the same fill without cohesion
-flows, and insert vibration (Gamma = 6.4) lets more disks out before any arch
-(docs/studies/cohesive-hopper.md, the replica sweep). Each discharge is cut to 0.6 s; slow (a
-fill and three discharges, minutes on two cores)."""
+flows, insert vibration (Gamma = 6.4) lets more disks out before any arch, and an arch formed
+without vibration breaks once the insert starts vibrating (docs/studies/cohesive-hopper.md:
+the replica sweep's fill of seed 3). Each discharge is cut to 0.6 s; slow (a fill and five
+discharges, minutes on two cores)."""
 from __future__ import annotations
 
 import pytest
@@ -30,7 +31,7 @@ def _run(name: str, tmp, overrides=()):
 @pytest.fixture(scope="module")
 def filled(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("cohesive-hopper")
-    m = _run("fill.yaml", tmp)
+    m = _run("fill.yaml", tmp, ["generate.seed=3"])  # the replica sweep's third fill
     fills = [p for p in tmp.iterdir() if p.name.endswith(".checkpoint.h5")]
     assert m["unbalanced.met"] == 1.0
     return tmp, [f"start_from.checkpoint={fills[0]}", "integration.duration=0.6"]
@@ -63,3 +64,17 @@ def test_insert_vibration_delays_the_arch_and_lets_more_out(filled):
     assert shaken["arching.discharged"] > 5 * max(still["arching.discharged"], 1.0)
     assert not shaken["arching.arched"] or (
         shaken["arching.t_first_arch"] > still["arching.t_first_arch"] + 0.1)
+
+
+def test_insert_vibration_breaks_an_arch(filled):
+    tmp, start = filled
+    # Bo = 20, no vibration until t = 0.2 s: the outlet arches at once (the sweep's run of this
+    # fill: over the left opening, 7 disks, 150 mm, blocked from t = 0); then the insert
+    # vibrates at 50 Hz, v_peak 0.2 m/s (Gamma = 6.4) and the arch breaks (at 0.27 s there);
+    # the run is kept going 0.5 s after the last crossing, so the vibration has time to act
+    m = _run("discharge_insert_50hz.yaml", tmp,
+             [*start, "wall_drivers.0.v_peak=0.2", "wall_drivers.0.start=0.2",
+              "diagnostics.0.stop_when_idle=0.5", "diagnostics.1.rest_speed=0.25"])
+    assert m["arching.arched"] == 1 and m["arching.t_first_arch"] < 0.2
+    assert 0.2 < m["arching.t_break"] < 0.6   # broken after the vibration started
+    assert m["arching.discharged"] >= 10      # and disks left through the opened outlet
