@@ -177,23 +177,26 @@ def phase_split(sim, reps: int = 20) -> dict:
     CPU time of the process (c_*: all threads; robust to other load on the machine) (after the
     measurement: the repeated particle pass moves the particles on without new forces)."""
     from granflow.engine import constants as K
+    from granflow.engine import loop
+    from granflow.engine.verlet import rebuild as verlet_rebuild
 
-    k, st = sim.kernel, sim.state
+    st = sim.state
     P, W, pairs, spairs, wpairs, swpairs, idx, tab, pdc, S = st.args()
-    chunk = np.zeros((k.NCHUNK, k.N_S))
+    chunk = np.zeros((loop.NCHUNK, loop.N_S))
     dt = S.f[K.F_DT]
 
     def rebuild():
         S.i[K.I_REBUILD] = 1
-        k._rebuild(P, W, pairs, spairs, wpairs, swpairs, idx, tab.hist_init, S.f, S.i)
+        verlet_rebuild(P, W, pairs, spairs, wpairs, swpairs, idx, tab.hist_init, S.f, S.i)
 
     timings = {}
     for name, fn, r in (
             ("rebuild", rebuild, 3),
-            ("pairs", lambda: k.pair_pass(P, pairs, idx, tab, S.f, S.i, S.ev, dt, chunk), reps),
-            ("particles", lambda: (k.wall_pass(P, W, wpairs, tab, S.f, S.i, S.ev, dt, chunk),
-                                   k.particle_pass(P, W, pairs, wpairs, idx, tab, pdc, S.f, S.i,
-                                                   dt, chunk)), reps)):
+            ("pairs", lambda: loop.pair_phase(P, pairs, idx, tab, S.f, S.i, S.ev, dt, chunk),
+             reps),
+            ("particles", lambda: (loop.wall_phase(P, W, wpairs, tab, S.f, S.i, S.ev, dt, chunk),
+                                   loop.particle_phase(P, W, pairs, wpairs, idx, tab, pdc, S.f,
+                                                       S.i, dt, chunk)), reps)):
         fn()
         t0, c0 = time.perf_counter(), time.process_time()
         for _ in range(r):

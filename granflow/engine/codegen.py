@@ -150,7 +150,8 @@ def sanitise_engine_cache() -> None:
               step.energy_pass, step.remove_walls, walls.wall_normal,
               walls.translate, frame.tangent_basis, frame.kinematics, frame.slot_torque,
               loop.run_chunk, loop.n_chunks, loop.blocks, loop.pair_blocks, loop.wall_blocks,
-              loop.particle_blocks)
+              loop.particle_blocks,
+              loop.pair_phase, loop.wall_phase, loop.particle_phase)
     stamp = Path(cached[0]._cache.cache_path) / "granflow-engine-sources.sha256"
     if stamp.exists() and stamp.read_text() == digest:
         return

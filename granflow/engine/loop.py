@@ -94,6 +94,39 @@ def particle_blocks(nb, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chun
                          chunk)
 
 
+# One phase of a step each (run_chunk calls them in this order; benchmarks time them apart):
+# pass 1 (ball-ball contacts), the wall contacts, pass 2 (gather and integrate).
+@njit(cache=True, no_cfunc_wrapper=True)
+def pair_phase(P, pairs, idx, tab, f, iv, ev, dt, chunk):
+    nch = n_chunks(iv[K.I_NPAIRS])
+    nb = blocks(nch, tab.link)
+    if nb > 1:
+        pair_blocks(nb, nch, P, pairs, idx, tab, f, iv, ev, dt, chunk)
+    else:
+        _pair_chunks(tab.link, 0, nch, nch, P, pairs, idx, tab, f, iv, ev, dt, chunk)
+
+
+@njit(cache=True, no_cfunc_wrapper=True)
+def wall_phase(P, W, wpairs, tab, f, iv, ev, dt, chunk):
+    nch = n_chunks(iv[K.I_NWPAIRS])
+    nb = blocks(nch, tab.link)
+    if nb > 1:
+        wall_blocks(nb, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk)
+    else:
+        _wall_chunks(tab.link, 0, nch, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk)
+
+
+@njit(cache=True, no_cfunc_wrapper=True)
+def particle_phase(P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk):
+    nch = n_chunks(P.pos.shape[0])
+    nb = blocks(nch, tab.link)
+    if nb > 1:
+        particle_blocks(nb, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk)
+    else:
+        _particle_chunks(tab.link, 0, nch, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt,
+                         chunk)
+
+
 @njit(cache=True, error_model="numpy", no_cfunc_wrapper=True)
 def run_chunk(n_steps, P, W, pairs, spairs, wpairs, swpairs, idx, tab, pdc, S):
     """Advance n_steps; stops early (S.i[I_STATUS] != 0) when a buffer needs attention."""
@@ -126,26 +159,9 @@ def run_chunk(n_steps, P, W, pairs, spairs, wpairs, swpairs, idx, tab, pdc, S):
             iv[K.I_STATUS] = K.STATUS_EVENTS_FULL
             return
         fill_2d(chunk, 0.0)
-        # pass 1: ball-ball contacts; the wall contacts; pass 2: gather and integrate
-        nch = n_chunks(iv[K.I_NPAIRS])
-        nb = blocks(nch, link)
-        if nb > 1:
-            pair_blocks(nb, nch, P, pairs, idx, tab, f, iv, S.ev, dt, chunk)
-        else:
-            _pair_chunks(link, 0, nch, nch, P, pairs, idx, tab, f, iv, S.ev, dt, chunk)
-        nch = n_chunks(iv[K.I_NWPAIRS])
-        nb = blocks(nch, link)
-        if nb > 1:
-            wall_blocks(nb, nch, P, W, wpairs, tab, f, iv, S.ev, dt, chunk)
-        else:
-            _wall_chunks(link, 0, nch, nch, P, W, wpairs, tab, f, iv, S.ev, dt, chunk)
-        nch = n_chunks(P.pos.shape[0])
-        nb = blocks(nch, link)
-        if nb > 1:
-            particle_blocks(nb, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk)
-        else:
-            _particle_chunks(link, 0, nch, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt,
-                             chunk)
+        pair_phase(P, pairs, idx, tab, f, iv, S.ev, dt, chunk)
+        wall_phase(P, W, wpairs, tab, f, iv, S.ev, dt, chunk)
+        particle_phase(P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk)
         strain = 0.0
         slip = 0.0
         normal = 0.0
