@@ -4,12 +4,15 @@
 
 ``vtk``: ``RUN.pvd`` with ``.vtp`` particles and walls per snapshot (ParaView); ``lammps-dump``:
 ``RUN.dump``, a LAMMPS text dump with a frame per snapshot (OVITO); ``csv``: a table per
-snapshot and ``RUN_times.csv``. The files go to DIR (default: ``RUN_<format>/`` beside the
-output). Formats in docs/output-format.md and granflow/io/export.py.
+snapshot and ``RUN_times.csv``. Contact networks stored with the snapshots (the snapshots
+diagnostic's ``contacts: true``) are written too (``--contacts`` insists on them: an error when
+the file has none; ``--no-contacts`` leaves them out). The files go to DIR (default: ``RUN_<format>/`` beside
+the output). Formats in docs/output-format.md and granflow/io/export.py.
 Exit codes: 0 written, 2 bad input.
 """
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
 
@@ -23,6 +26,9 @@ def add_parser(sub) -> None:
     p.add_argument("--format", "-f", required=True, choices=FORMATS, help="what to write")
     p.add_argument("-o", "--output", metavar="DIR",
                    help="folder for the files (default: RUN_<format>/ beside RUN.h5)")
+    p.add_argument("--contacts", action=argparse.BooleanOptionalAction, default=None,
+                   help="write the contact network of each snapshot (default: when the file "
+                   "stores one; --contacts: an error if it does not)")
     p.set_defaults(func=main)
 
 
@@ -33,7 +39,7 @@ def main(args) -> int:
     out = Path(args.output) if args.output else run.with_name(
         f"{run.stem}_{args.format.replace('-', '_')}")
     try:
-        files = export_run(run, args.format, out)
+        files = export_run(run, args.format, out, with_contacts=args.contacts)
     except (OSError, ValueError) as exc:
         print(f"granflow export: error: {exc}", file=sys.stderr)
         return 2

@@ -13,8 +13,9 @@ files) to formats other tools read as they are (``granflow export``; docs/output
 * ``csv``: per snapshot ``RUN_<k>.csv`` (a header line, one row per particle) and
   ``RUN_times.csv`` (snapshot, time, file).
 
-Vectors have three components (z = 0 in 2D); units are SI. Snapshots hold no contact list
-today, so no contact network is exported.
+Vectors have three components (z = 0 in 2D); units are SI. Where the snapshots store their
+contact network (the snapshots diagnostic's ``contacts: true``), each format writes it too, in
+the files of granflow/io/export_contacts.py.
 """
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from granflow.io import contacts, export_contacts
 from granflow.io.snapshots import iter_snapshots, snapshot_count
 
 FORMATS = ("vtk", "lammps-dump", "csv")
@@ -79,7 +81,8 @@ def _polydata(points: np.ndarray, cell_kind: str, cells: np.ndarray,
               point_data: dict | None = None, cell_data: dict | None = None) -> str:
     """A .vtp document: ``cells`` (C, k) point indices, as ``Verts``, ``Lines`` or ``Polys``."""
     points = _xyz(points)
-    cells = np.asarray(cells, np.int64).reshape(len(cells), -1)
+    cells = np.asarray(cells, np.int64)
+    cells = cells if cells.ndim == 2 else cells.reshape(len(cells), -1)  # (0, k) stays
     counts = {k: 0 for k in ("Verts", "Lines", "Polys")}
     counts[cell_kind] = len(cells)
     pieces = [f'<Piece NumberOfPoints="{len(points)}" NumberOfVerts="{counts["Verts"]}" '
@@ -99,7 +102,7 @@ def _polydata(points: np.ndarray, cell_kind: str, cells: np.ndarray,
             + "\n".join(pieces) + "\n</PolyData>\n</VTKFile>\n")
 
 
-def write_vtk(h5_path: Path, out_dir: Path) -> list[Path]:
+def write_vtk(h5_path: Path, out_dir: Path, with_contacts: bool = False) -> list[Path]:
     stem = Path(h5_path).stem
     written, entries = [], []
     with h5py.File(h5_path, "r") as f:
@@ -117,6 +120,10 @@ def write_vtk(h5_path: Path, out_dir: Path) -> list[Path]:
                 w.write_text(_polydata(points, kind, cells, cell_data={"wall_row": row}))
                 written.append(w)
                 entries.append((s["time"], 1, w.name))
+            if with_contacts:
+                for part, c in export_contacts.vtk_parts(f, k, s, stem, out_dir, _polydata):
+                    written.append(c)
+                    entries.append((s["time"], part, c.name))
     pvd = out_dir / f"{stem}.pvd"
     rows = "\n".join(f'    <DataSet timestep="{t:.17g}" part="{part}" file="{name}"/>'
                      for t, part, name in entries)
@@ -144,14 +151,16 @@ def _box(s: dict) -> np.ndarray:
     return np.stack([lo, hi], axis=1)
 
 
-def write_lammps_dump(h5_path: Path, out_dir: Path) -> list[Path]:
+def write_lammps_dump(h5_path: Path, out_dir: Path, with_contacts: bool = False) -> list[Path]:
     path = out_dir / f"{Path(h5_path).stem}.dump"
+    frames = []  # (k, step, box) for the contacts' dump local
     with h5py.File(h5_path, "r") as f, path.open("w") as out:
         dt = float(f.attrs.get("dt", 0.0))
         for k, (_, s) in enumerate(iter_snapshots(f)):
             c = particle_columns(s)
             step = int(round(s["time"] / dt)) if dt > 0 else k
             box = _box(s)
+            frames.append((k, step, box))
             pos = _xyz(s["position"])
             out.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{len(pos)}\n"
                       "ITEM: BOX BOUNDS ff ff ff\n")
@@ -162,6 +171,9 @@ def write_lammps_dump(h5_path: Path, out_dir: Path) -> list[Path]:
                                      c["radius"], c["force"], c["spin"], c["removed"]])
             fmt = ["%d", "%d"] + ["%.17g"] * 13 + ["%d"]
             np.savetxt(out, table, fmt=fmt)
+        if with_contacts:
+            return [path, *export_contacts.write_dump_local(f, Path(h5_path).stem, out_dir,
+                                                            frames)]
     return [path]
 
 
@@ -172,7 +184,7 @@ def csv_header(dim: int) -> list[str]:
              "radius", "spin_x", "spin_y", "spin_z"])
 
 
-def write_csv(h5_path: Path, out_dir: Path) -> list[Path]:
+def write_csv(h5_path: Path, out_dir: Path, with_contacts: bool = False) -> list[Path]:
     stem = Path(h5_path).stem
     written, index = [], ["snapshot,time,file"]
     with h5py.File(h5_path, "r") as f:
@@ -186,6 +198,8 @@ def write_csv(h5_path: Path, out_dir: Path) -> list[Path]:
                        fmt=["%d", "%d", "%d"] + ["%.17g"] * (table.shape[1] - 3))
             written.append(p)
             index.append(f"{k},{s['time']:.17g},{p.name}")
+            if with_contacts:
+                written += export_contacts.csv_files(f, k, stem, out_dir)
     times = out_dir / f"{stem}_times.csv"
     times.write_text("\n".join(index) + "\n")
     return [times, *written]
@@ -194,9 +208,12 @@ def write_csv(h5_path: Path, out_dir: Path) -> list[Path]:
 WRITERS = {"vtk": write_vtk, "lammps-dump": write_lammps_dump, "csv": write_csv}
 
 
-def export_run(h5_path: str | Path, fmt: str, out_dir: str | Path) -> list[Path]:
+def export_run(h5_path: str | Path, fmt: str, out_dir: str | Path,
+               with_contacts: bool | None = None) -> list[Path]:
     """Export the snapshots of ``h5_path`` as ``fmt`` (one of FORMATS) into ``out_dir``
-    (created); returns the files written, the index file (.pvd, times.csv) first."""
+    (created); returns the files written, the index file (.pvd, times.csv) first. The contact
+    networks are written where the file stores them (``with_contacts`` None), always (True:
+    a ValueError naming the option that stores them when it has none) or never (False)."""
     if fmt not in WRITERS:
         raise ValueError(f"--format '{fmt}': expected one of {', '.join(FORMATS)}")
     h5_path = Path(h5_path)
@@ -206,6 +223,10 @@ def export_run(h5_path: str | Path, fmt: str, out_dir: str | Path) -> list[Path]
         if not snapshot_count(f):
             raise ValueError(f"{h5_path}: no snapshots (add a 'snapshots' diagnostic to the "
                              "config)")
+        stored = contacts.has_contacts(f)
+    if with_contacts and not stored:
+        raise ValueError(f"--contacts: {h5_path} stores no contact network (run with the "
+                         f"{contacts.OPTION})")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    return WRITERS[fmt](h5_path, out_dir)
+    return WRITERS[fmt](h5_path, out_dir, stored if with_contacts is None else with_contacts)

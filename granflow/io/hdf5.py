@@ -24,7 +24,7 @@ import h5py
 import numpy as np
 
 from granflow._version import __version__
-from granflow.io import h5md
+from granflow.io import contacts, h5md
 from granflow.io.xdmf import describe_file, write_xdmf
 
 
@@ -61,6 +61,7 @@ class RunWriter:
                              "(granflow upgrade OLD.h5 NEW.h5)")
         self.clear_results()
         h5md.truncate(self.f, snapshots)
+        contacts.truncate(self.f, snapshots)
         n = h5md.frame_count(self.f)
         self.snapshot_times = (self.f[h5md.PARTICLES]["position/time"][()].tolist()
                                if n else [])
@@ -107,6 +108,11 @@ class RunWriter:
         self.f.flush()
         if k % 20 == 0:  # keep the sidecar current without rewriting it at every snapshot
             write_xdmf(self.path, describe_file(self.f))
+
+    def contacts(self, pairs: dict[str, np.ndarray], walls: dict[str, np.ndarray]) -> None:
+        """The contact network of the snapshot just written (granflow/io/contacts.py)."""
+        contacts.append(self.f, pairs, walls)
+        self.f.flush()
 
     def _wall_group(self) -> h5py.Group:
         """``/walls`` without its definition datasets (the per-snapshot ``mesh`` stays)."""

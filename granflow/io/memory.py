@@ -38,3 +38,8 @@ class MemoryOutput:
 
     def snapshot(self, t: float, arrays: dict[str, np.ndarray]) -> None:
         self.snapshots.append({"time": float(t), **{k: np.array(v) for k, v in arrays.items()}})
+
+    def contacts(self, pairs: dict[str, np.ndarray], walls: dict[str, np.ndarray]) -> None:
+        """The contact network of the last snapshot, kept in it as ``contacts`` = {"pairs":
+        {field: rows}, "walls": {field: rows}} (fields in granflow/io/contacts.py)."""
+        self.snapshots[-1]["contacts"] = {"pairs": dict(pairs), "walls": dict(walls)}

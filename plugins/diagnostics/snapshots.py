@@ -8,7 +8,9 @@ fell below the sink and was frozen), and the walls present at that time, drawn a
 vectors are stored with three components (z = 0 in 2D) so that VTK-based readers see them as
 vectors and H5MD readers a 3D box. They are appended to the H5MD elements of
 ``/particles/all`` (granflow/io/h5md.py), with the box (periodic or open per axis) written at
-the first one. Layout: docs/output-format.md.
+the first one. With ``contacts: true`` each snapshot also stores the contact network (pair
+ids, normal and tangential force, branch vector; wall contacts), asking the engine for the
+"contact_forces" capability (granflow/io/contacts.py). Layout: docs/output-format.md.
 """
 from __future__ import annotations
 
@@ -16,20 +18,30 @@ from typing import Literal
 
 import numpy as np
 from granflow_plugins.diagnostics._interval import IntervalParams
+from pydantic import Field
 
 from granflow.engine.constants import FIX_REMOVED
-from granflow.io import h5md, wall_mesh
+from granflow.io import contacts, h5md, wall_mesh
 from granflow.plugin_api import Diagnostic
 
 
 class SnapshotParams(IntervalParams):
     kind: Literal["snapshots"] = "snapshots"
+    contacts: bool = Field(False, description="also store each snapshot's contact network "
+                           "(pair ids, normal and tangential force, branch vector, wall "
+                           "contacts: /contacts, docs/output-format.md); compiles the kernel "
+                           "that keeps contact forces")
 
 
 class Snapshots(Diagnostic):
     name = "snapshots"
     Params = SnapshotParams
     state_attrs = ("count", "wall_extent")
+
+    @classmethod
+    def capabilities(cls, params) -> frozenset[str]:
+        """The contact network needs the engine's stored contact forces."""
+        return frozenset({"contact_forces"}) if params.contacts else frozenset()
 
     def __init__(self, params, sim):
         super().__init__(params, sim)
@@ -82,7 +94,20 @@ class Snapshots(Diagnostic):
             "force": h5md.as_three(order(st.frc)), "id": np.arange(n, dtype=np.int64),
             "removed": ((order(st.fix) & FIX_REMOVED) != 0).astype(np.int8)},
             step=sim.step, walls=(points, cells, row))
+        if self.params.contacts:
+            self.store_contacts(sim)
         self.count += 1
+
+    @staticmethod
+    def store_contacts(sim):
+        """The contact network now (``sim.contact_network()``, by slot) with particles named
+        by their ids (config indices), written beside the snapshot just taken."""
+        net = sim.contact_network()
+        n = len(sim.state.pos)
+        id_of_slot = np.empty(n, np.int64)
+        id_of_slot[sim.slot_of] = np.arange(n)
+        sim.out.contacts(contacts.split_pairs(net, sim.state.pos, id_of_slot),
+                         contacts.wall_rows(net, id_of_slot))
 
     def report(self):
         return [f"snapshots: {self.count} written"] if self.count else []
