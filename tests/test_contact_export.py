@@ -25,7 +25,7 @@ from granflow.io.export_contacts import PAIR_COLUMNS, WALL_COLUMNS
 from granflow.io.snapshots import iter_snapshots
 from tests.conftest import build
 from tests.diagnostics import G, R, ball, base, wall
-from tests.test_export import etree_arrays
+from tests.test_export import etree_arrays, parse_lammps_dump
 
 EVERY = 200
 # touching neighbours and the bottom row with the floor overlap by 0.1 um, about the static
@@ -123,28 +123,11 @@ def test_layout_units_and_h5md_check(run, tmp_path):
         assert len(f["contacts/pairs/i"]) == len(first["pairs"]["i"])
 
 
-def parse_dump_local(text: str) -> list[dict]:
-    """Frames of a LAMMPS dump local: timestep, columns, entries {column: array}."""
-    lines, frames, i = text.splitlines(), [], 0
-    while i < len(lines):
-        assert lines[i] == "ITEM: TIMESTEP" and lines[i + 2] == "ITEM: NUMBER OF ENTRIES"
-        n = int(lines[i + 3])
-        assert lines[i + 4].startswith("ITEM: BOX BOUNDS")
-        head = lines[i + 8].split()
-        assert head[:2] == ["ITEM:", "ENTRIES"]
-        rows = np.array([[float(v) for v in lines[i + 9 + k].split()] for k in range(n)])
-        rows = rows.reshape(n, len(head) - 2)
-        frames.append({"step": int(lines[i + 1]),
-                       "entries": dict(zip(head[2:], rows.T, strict=True))})
-        i += 9 + n
-    return frames
-
-
 def test_lammps_dump_local_reads_back(run, tmp_path):
     path, _, snaps, nets = run
     assert main(["export", str(path), "--format", "lammps-dump", "-o", str(tmp_path)]) == 0
-    pairs = parse_dump_local((tmp_path / "run_contacts.dump").read_text())
-    walls = parse_dump_local((tmp_path / "run_wall_contacts.dump").read_text())
+    pairs = parse_lammps_dump((tmp_path / "run_contacts.dump").read_text(), "ENTRIES")
+    walls = parse_lammps_dump((tmp_path / "run_wall_contacts.dump").read_text(), "ENTRIES")
     assert len(pairs) == len(walls) == len(snaps)
     for fr, fw, s, c in zip(pairs, walls, snaps, nets, strict=True):
         e, p = fr["entries"], c["pairs"]

@@ -37,22 +37,25 @@ def spin3(s):
 
 
 # -- LAMMPS dump ----------------------------------------------------------------------------
-def parse_lammps_dump(text: str) -> list[dict]:
-    """Frames of a LAMMPS text dump: timestep, box (3, 2), columns, atoms {column: array}."""
+def parse_lammps_dump(text: str, rows: str = "ATOMS") -> list[dict]:
+    """Frames of a LAMMPS text dump (``rows`` "ATOMS") or dump local ("ENTRIES"): timestep,
+    box (3, 2), and the rows by column, {column: array}, under "atoms" or "entries"."""
     lines = text.splitlines()
     frames, i = [], 0
     while i < len(lines):
         assert lines[i] == "ITEM: TIMESTEP", lines[i]
         step = int(lines[i + 1])
-        assert lines[i + 2] == "ITEM: NUMBER OF ATOMS"
+        assert lines[i + 2] == f"ITEM: NUMBER OF {rows}"
         n = int(lines[i + 3])
         assert lines[i + 4].startswith("ITEM: BOX BOUNDS")
         box = np.array([[float(v) for v in lines[i + 5 + k].split()] for k in range(3)])
         header = lines[i + 8].split()
-        assert header[:2] == ["ITEM:", "ATOMS"]
+        assert header[:2] == ["ITEM:", rows]
         cols = header[2:]
         table = np.array([[float(v) for v in lines[i + 9 + k].split()] for k in range(n)])
-        frames.append({"step": step, "box": box, "atoms": dict(zip(cols, table.T, strict=True))})
+        table = table.reshape(n, len(cols))
+        frames.append({"step": step, "box": box,
+                       rows.lower(): dict(zip(cols, table.T, strict=True))})
         i += 9 + n
     return frames
 
