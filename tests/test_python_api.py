@@ -158,10 +158,9 @@ def test_a_whole_law_config_runs_and_says_what_needs_the_slot_engine():
     from tests.conftest import two_balls
 
     raw = two_balls(beta_n=0.3)
-    # an option the slots cannot reproduce exactly keeps it on the whole-law engine
-    raw["contact_model"]["shear_dashpot_while_sliding"] = True
-    raw["damping"][0]["beta_s"] = 0.2
-    cfg = granflow.load_config(raw)
+    # the written short form (what a config the slots cannot reproduce exactly keeps) runs on
+    # the whole-law engine
+    cfg = granflow.load_config(raw).as_written()
     assert cfg.contact is None
     sim = granflow.Simulation(cfg)
     sim.run()

@@ -403,13 +403,11 @@ def validate(raw: dict, source: str = "config", preset: bool = True):
     cfg = _validate(raw, source)
     if not preset or cfg.contact_model is None:
         return cfg
-    from granflow.config.presets import ThirdPartyWholeLaw, slots_from_whole_law
+    from granflow.config.presets import slots_from_whole_law
 
     try:
         translated = slots_from_whole_law(raw)
-    except ThirdPartyWholeLaw as exc:
-        raise ConfigError([str(exc)], source) from None
-    except ValueError as exc:
+    except ValueError as exc:  # ThirdPartyWholeLaw included: it runs on the whole-law engine
         cfg._preset_note = str(exc)
         return cfg
     try:

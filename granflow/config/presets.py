@@ -47,7 +47,8 @@ def no_slot_equivalent(option: str, value: Any, why: str) -> ValueError:
 
 class ThirdPartyWholeLaw(ValueError):
     """A ``contact_model`` kind that is not one of granflow's built-in whole laws: the slot
-    engine cannot run it and the whole-law engine is retired, so the config is refused."""
+    engine cannot run it, so the config stays on the whole-law engine, which is being retired;
+    the message says how to port the law."""
 
     def __init__(self, kind: Any):
         from granflow.abi import ABI_VERSION
@@ -55,7 +56,7 @@ class ThirdPartyWholeLaw(ValueError):
         super().__init__(
             f"contact_model.kind: {kind!r} is not a built-in whole law (the short form "
             f"translates {', '.join(sorted(LAWS))}); a third-party whole-law contact model "
-            "(a ContactModel plugin) no longer runs: the whole-law engine is retired. Port it "
+            "(a ContactModel plugin) runs on the whole-law engine, which is being retired. Port it "
             "to sub-model slots: a granflow.plugin_api.SubModel with slot = 'normal' (or a "
             "composite of slots), abi_version = granflow.abi.ABI_VERSION "
             f"({ABI_VERSION}) and a kernel(g, c, h, out), published by a granflow_submodels "

@@ -147,7 +147,8 @@ def _write(sim, tmp: Path, finished: bool, output, run_id: str) -> None:
                 sub = sg.create_group(name)
                 items = v._asdict().items() if hasattr(v, "_fields") else v.items()
                 for k, arr in items:
-                    sub.create_dataset(k, data=arr)
+                    if (name, k) not in PROCESS_LOCAL:
+                        sub.create_dataset(k, data=arr)
         g.create_dataset("ids", data=sim.ids)
         g.create_dataset("slot_of", data=sim.slot_of)
         dg = g.create_group("diagnostics")
@@ -261,7 +262,8 @@ def adopt(sim, saved: Saved, full: bool) -> None:
         for name, v in saved.state.items():
             cur = getattr(st, name, None)
             if hasattr(cur, "_fields"):  # a state bundle (slot engine): every field as saved
-                if set(v) != set(cur._fields):
+                local = {k for n, k in PROCESS_LOCAL if n == name}
+                if set(v) - local != set(cur._fields) - local:
                     raise CheckpointError(f"{saved.path}: saved '{name}' has fields "
                                           f"{sorted(v)}, this run has {sorted(cur._fields)}")
                 for k in ("pos", "rad", "f", "i", "kind", "coef"):
@@ -269,7 +271,8 @@ def adopt(sim, saved: Saved, full: bool) -> None:
                         raise CheckpointError(f"{saved.path}: saved array '{name}.{k}' has "
                                               f"shape {v[k].shape}, this run has "
                                               f"{getattr(cur, k).shape}")
-                setattr(st, name, cur._replace(**{k: np.array(a) for k, a in v.items()}))
+                setattr(st, name, cur._replace(**{k: np.array(a) for k, a in v.items()
+                                                  if k not in local}))
             elif isinstance(cur, dict):
                 setattr(st, name, {k: np.array(a) for k, a in v.items()})
             elif isinstance(cur, np.ndarray):
@@ -333,6 +336,9 @@ def adopt(sim, saved: Saved, full: bool) -> None:
 
 
 _GROWABLE = {"events", "cell_head", "pf", "wf", "jlist"}
+# state fields that mean something in this process only, never saved nor restored: the
+# addresses of the compiled cycle functions (Tables.link, engine/loop.py)
+PROCESS_LOCAL = {("tab", "link")}
 _SLOT_PAIR_KEEP = ("i", "j", "sh", "act", "hist", "t0", "t1")
 _SLOT_WPAIR_KEEP = ("i", "w", "act", "hist", "t0", "t1")
 

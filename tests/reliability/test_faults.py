@@ -116,8 +116,14 @@ def test_killed_run_keeps_series_to_its_last_checkpoint(tmp_path):
     out = tmp_path / "killed.h5"
     ckpt = checkpoint.path_for(out)
     proc = start("run", cfg, "-o", out, "--no-progress", **{PACE_ENV: "0.05"})
-    _wait_for_checkpoint(proc, ckpt)
-    time.sleep(0.5)
+    first = _wait_for_checkpoint(proc, ckpt)
+    # past a second checkpoint (a fixed sleep was too short on a loaded machine): every
+    # series then holds rows written before it
+    t0 = time.monotonic()
+    while checkpoint.load(ckpt).meta["step"] <= first:
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() - t0 < 120.0, "no second checkpoint written"
+        time.sleep(0.05)
     proc.kill()  # SIGKILL: no handler runs
     proc.communicate(timeout=60)
     step = checkpoint.load(ckpt).meta["step"]

@@ -251,22 +251,23 @@ def test_what_has_no_slot_equivalent_is_refused_by_name(raw, words):
         assert w in str(err.value), (w, str(err.value))
 
 
-def test_a_third_party_whole_law_is_refused_with_how_to_port(monkeypatch):
-    """validate refuses it (the whole-law engine is retired); the message says how to port."""
-    from granflow.config import ConfigError, presets
+def test_a_third_party_whole_law_stays_on_the_whole_law_engine_with_how_to_port(monkeypatch):
+    """validate keeps it on the whole-law engine (being retired); the note says how to port."""
+    from granflow.config import presets
 
     raw = {**hooke_pair(), "contact_model": {"kind": "lopsided"}}
     with pytest.raises(presets.ThirdPartyWholeLaw) as err:
         slots_from_whole_law(raw)
-    for w in ("'lopsided'", "retired", "SubModel", "abi_version", "--slot normal", "contact:"):
+    for w in ("'lopsided'", "being retired", "SubModel", "abi_version", "--slot normal",
+              "contact:"):
         assert w in str(err.value), w
 
     def third_party(raw):  # as for an installed third-party law (none is installed here)
         raise presets.ThirdPartyWholeLaw("lopsided")
 
     monkeypatch.setattr(presets, "slots_from_whole_law", third_party)
-    with pytest.raises(ConfigError, match="contact_model.kind: 'lopsided'"):
-        validate(hooke_pair())
+    cfg = validate(hooke_pair())
+    assert cfg.contact is None and "contact_model.kind: 'lopsided'" in cfg._preset_note
 
 
 def test_two_dashpots_and_the_sliding_dashpot_translate():
