@@ -184,3 +184,31 @@ def test_contact_forces_where_the_parallel_cycle_keeps_them(page):
     assert pairs["force"].shape == (1, 2)
     assert pairs["force"][0] == pytest.approx([0.0, -stack.masses[1] * 9.81], rel=1e-6, abs=1e-12)
     assert "force" not in page[0]["stack"].contacts()  # one thread: none kept
+
+
+def test_snapshots_without_a_file():
+    """The snapshots diagnostic writes into the in-memory output as into a file: per-particle
+    arrays in config order, the step and the walls of each snapshot."""
+    R = 0.01
+    cfg = granflow.load_config({
+        "dimension": 3, "gravity": [0, 0, -9.81],
+        "materials": {"glass": {"density": 2500, "friction": 0.3, "kn": 2.0e4, "kt": 2.0e4}},
+        "contact": {"normal": {"kind": "hooke"}, "damping": {"kind": "viscous", "beta_n": 0.3},
+                    "tangential": {"kind": "linear_history"}},
+        "particles": [{"x": 0.03 * k, "y": 0.0, "z": 1.2 * R, "radius": R, "material": "glass"}
+                      for k in range(2)],
+        "walls": [{"id": "floor", "plane": {"point": [0, 0, 0], "normal": [0, 0, 1]},
+                   "material": "glass"}],
+        "integration": {"dt": 1.0e-5, "duration": 0.02},
+        "diagnostics": [{"kind": "snapshots", "every": 0.01}],
+    })
+    sim = granflow.Simulation(cfg)
+    sim.run()
+    snaps = sim.results().snapshots
+    assert [s["step"] for s in snaps] == [0, 1000, 2000]
+    last = snaps[-1]
+    assert last["time"] == pytest.approx(0.02)
+    assert last["position"].shape == (2, 3)
+    assert last["position"][:, 2] == pytest.approx(sim.positions[:, 2])
+    points, cells, row = last["walls"]
+    assert len(row) >= 1 and points.shape[1] == 3
