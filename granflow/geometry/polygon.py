@@ -104,6 +104,9 @@ def intersection_area(p, q) -> float:
     p, q = as_polygon(p), as_polygon(q)
     if p.shape[0] < 3 or q.shape[0] < 3:
         return 0.0
+    # subnormal coordinates (|x| < 2.2e-308 m) flushed to 0: GEOS's predicates lose them and
+    # returned half the area for a triangle with a vertex at x = 5e-324
+    p, q = (np.where(np.abs(v) < np.finfo(float).tiny, 0.0, v) for v in (p, q))
     shapes = [shapely.Polygon(v) for v in (p, q)]
     for v, shape in zip((p, q), shapes, strict=True):
         if not shape.is_valid:

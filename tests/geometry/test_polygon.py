@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from granflow.geometry import polygon
@@ -133,6 +133,7 @@ def _clip_convex(subject, clip):
 @settings(max_examples=60, deadline=None)
 @given(st.lists(st.tuples(coord, coord), min_size=3, max_size=3),
        st.floats(0.0, 2 * np.pi), st.floats(0.1, 3.0))
+@example(tri=[(1.0, 0.0), (5e-324, 0.0), (5e-324, 1.0)], angle=0.0, size=0.25)  # subnormal x
 def test_intersection_area_equals_convex_clipping_to_round_off(tri, angle, size):
     """shapely's intersection of a triangle with a rotated rectangle against an independent
     exact construction (both convex): equal to 1e-12 of the triangle's area."""
