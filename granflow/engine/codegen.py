@@ -144,11 +144,12 @@ def sanitise_engine_cache() -> None:
         h.update(p.name.encode())
         h.update(p.read_bytes())
     digest = h.hexdigest()
-    from granflow.engine import energy, frame, loop, neighbours, step, verlet, walls
+    from granflow.engine import energy, frame, loop, mesh_merge, neighbours, step, verlet, walls
 
     cached = (neighbours.rebuild, neighbours.build_csr, energy.energy_pass, verlet.rebuild,
-              step.energy_pass, step.remove_walls, walls.wall_normal,
-              walls.translate, frame.tangent_basis, frame.kinematics, frame.slot_torque,
+              step.energy_pass, step.remove_walls, walls.wall_normal, walls.image_point,
+              walls.translate, walls.closest_on_triangle, mesh_merge.block_end,
+              mesh_merge.merge_triangle_contacts, frame.tangent_basis, frame.kinematics, frame.slot_torque,
               loop.run_chunk, loop.n_chunks, loop.blocks, loop.pair_blocks, loop.wall_blocks,
               loop.particle_blocks,
               loop.pair_phase, loop.wall_phase, loop.particle_phase)

@@ -46,8 +46,12 @@ from granflow.engine.loop import (
     S_STRAIN,
     S_WCONTACTS,
 )
+from granflow.engine.mesh_merge import MAX_BLOCK, N_SCRATCH
+from granflow.engine.mesh_merge import block_end as _block_end
+from granflow.engine.mesh_merge import merge_triangle_contacts as _merge_triangle_contacts
 from granflow.engine.rows import fill_2d, fill_row, set_row
 from granflow.engine.stack import stack_array
+from granflow.engine.walls import image_point as _image_point
 from granflow.engine.walls import translate as _translate
 from granflow.engine.walls import wall_normal as _wall_normal
 
@@ -537,12 +541,24 @@ def _wall_chunk(c, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk):
     s_normal = 0.0
     s_damp = 0.0
     n_act = 0
-    for k in range(c * npairs // nch, (c + 1) * npairs // nch):
+    # chunks hold whole particles: a particle's triangle contacts are merged before they are
+    # evaluated (engine/mesh_merge.py)
+    drop = stack_array(MAX_BLOCK)
+    slots = stack_array(N_SCRATCH)
+    k0 = 0 if c == 0 else _next_particle(q_i, npairs, c * npairs // nch)
+    k1 = npairs if c == nch - 1 else _next_particle(q_i, npairs, (c + 1) * npairs // nch)
+    b0 = k0
+    ndrop = 0
+    for k in range(k0, k1):
         for a in range(3):
             q_wf[k, a] = 0.0
             q_wt[k, a] = 0.0
         i = q_i[k]
         w = q_w[k]
+        if k == k0 or i != q_i[k - 1]:
+            b0 = k
+            ndrop = _merge_triangle_contacts(b0, _block_end(q_i, npairs, k), i, P, W, wpairs,
+                                             wrng, f, iv, drop, slots)
         if SINK and fix[i] & K.FIX_REMOVED:  # fell into the sink: its wall contacts end
             if EVENTS and q_act[k]:
                 _end_event(ev, iv, 1, i, w, t, q_cf, k, K.CF_TF_WALL, q_t0, _v3(vel, i),
@@ -559,8 +575,11 @@ def _wall_chunk(c, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk):
             dist = ((pos[i, 0] - wgeo[w, 0]) * nx + (pos[i, 1] - wgeo[w, 1]) * ny
                     + (pz - wgeo[w, 2]) * nz)
         else:
-            nx, ny, nz, dist = _wall_normal(wkind[w], wgeo, w, pos[i, 0], pos[i, 1], pz)
-        if wact[w] == 0 or dist >= ri + wrng[mi, mw]:
+            # periodic domain: the wall's nearest copy (a plane has none)
+            qx, qy, qz = _image_point(wkind[w], wgeo, w, pos[i, 0], pos[i, 1], pz, f, iv)
+            nx, ny, nz, dist = _wall_normal(wkind[w], wgeo, w, qx, qy, qz)
+        dropped = ndrop > 0 and k - b0 < MAX_BLOCK and drop[k - b0] != 0.0
+        if wact[w] == 0 or dist >= ri + wrng[mi, mw] or dropped:
             if EVENTS and q_act[k]:
                 _end_event(ev, iv, 1, i, w, t, q_cf, k, K.CF_TF_WALL, q_t0, _v3(vel, i),
                            _w3(omg, i), (wvel[w, 0], wvel[w, 1], wvel[w, 2]),
@@ -620,6 +639,15 @@ def _wall_chunk(c, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk):
     chunk[c, S_NORMAL] += s_normal
     chunk[c, S_SLOTDAMP] += s_damp
     chunk[c, S_WCONTACTS] = n_act
+
+
+@njit(inline="always", **HOT)
+def _next_particle(q_i, npairs, k):
+    """The first wall candidate at or after k that is its particle's first (the wall pass's
+    chunks are cut there, at about equal candidate counts, fixed by the list alone)."""
+    while 0 < k < npairs and q_i[k] == q_i[k - 1]:
+        k += 1
+    return k
 
 
 @njit(**HOT)

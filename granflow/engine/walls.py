@@ -6,6 +6,11 @@ distance from the wall, so the overlap is R - dist. Planes are one-sided (dist m
 a centre behind the plane still gets pushed back along the normal); the other kinds are
 two-sided surfaces (cones: the lateral surface of a truncated cone; meshes: triangles). A
 moving wall translates (``translate``): its points move, axes do not.
+
+In a periodic domain every wall but a plane repeats with the period (``image_point``): a
+particle meets the copy whose centre is nearest to it along each periodic axis, so a triangle
+or a segment that straddles the periodic boundary keeps its contacts when the particle is
+wrapped into the box (docs/physics.md, section 8).
 """
 from __future__ import annotations
 
@@ -14,6 +19,9 @@ import math
 from numba import njit
 
 from granflow.engine.constants import (
+    F_PHI,
+    F_PLO,
+    I_PER,
     WALL_ANNULUS,
     WALL_CONE,
     WALL_CYLINDER,
@@ -34,10 +42,10 @@ def _towards(px, py, pz, cx, cy, cz):
     return dx / d, dy / d, dz / d, d
 
 
-@njit
-def _closest_on_triangle(px, py, pz, geo, row):
-    """Closest point of the triangle in row ``row`` of geo (vertices at columns 0:3, 3:6,
-    6:9) to p (Ericson, Real-Time Collision Detection, 5.1.5)."""
+@njit(cache=True)
+def closest_on_triangle(px, py, pz, geo, row):
+    """The point of the triangle in row ``row`` of geo (vertices at columns 0:3, 3:6, 6:9)
+    closest to p (Ericson, Real-Time Collision Detection, 5.1.5)."""
     ax, ay, az = geo[row, 0], geo[row, 1], geo[row, 2]
     abx, aby, abz = geo[row, 3] - ax, geo[row, 4] - ay, geo[row, 5] - az
     acx, acy, acz = geo[row, 6] - ax, geo[row, 7] - ay, geo[row, 8] - az
@@ -73,7 +81,7 @@ def _closest_on_triangle(px, py, pz, geo, row):
     denom = 1.0 / (va + vb + vc)
     v = vb * denom
     w = vc * denom
-    return (ax + abx * v + acx * w, ay + aby * v + acy * w, az + abz * v + acz * w)
+    return ax + abx * v + acx * w, ay + aby * v + acy * w, az + abz * v + acz * w
 
 
 @njit
@@ -84,6 +92,42 @@ def _axial(px, py, pz, geo, row):
     s = wx * geo[row, 3] + wy * geo[row, 4] + wz * geo[row, 5]
     rx, ry, rz = wx - s * geo[row, 3], wy - s * geo[row, 4], wz - s * geo[row, 5]
     return s, rx, ry, rz, math.sqrt(rx * rx + ry * ry + rz * rz)
+
+
+@njit(cache=True)
+def _centre(kind, geo, row, a):
+    """Coordinate a of the centre of wall row ``row``: the copy of the wall a particle meets
+    in a periodic domain is the one whose centre is nearest (``image_point``)."""
+    if kind == WALL_SEGMENT:
+        return 0.5 * (geo[row, a] + geo[row, 3 + a])
+    if kind == WALL_TRIANGLE:
+        return (geo[row, a] + geo[row, 3 + a] + geo[row, 6 + a]) / 3.0
+    if kind == WALL_CONE:  # the middle of the axis between the surface's ends
+        return geo[row, a] + 0.5 * (geo[row, 8] + geo[row, 9]) * geo[row, 3 + a]
+    return geo[row, a]  # cylinder, annulus: the axis point, their centre
+
+
+@njit(cache=True)
+def image_point(kind, geo, row, px, py, pz, f, iv):
+    """The point p moved by whole periods along each periodic axis (``iv[I_PER + a]``, the
+    intervals in f[F_PLO + a], f[F_PHI + a]) to within half a period of the wall's centre,
+    so that the distance to it is the distance to the wall's nearest periodic copy. Planes,
+    one-sided and unbounded, have no copies: p unchanged (as without periodic axes)."""
+    if kind == WALL_PLANE:
+        return px, py, pz
+    return (_nearest_copy(px, kind, geo, row, 0, f, iv),
+            _nearest_copy(py, kind, geo, row, 1, f, iv),
+            _nearest_copy(pz, kind, geo, row, 2, f, iv))
+
+
+@njit(cache=True)
+def _nearest_copy(x, kind, geo, row, a, f, iv):
+    """Coordinate a of p moved by whole periods to within half a period of the wall's centre
+    (unchanged along an axis that is not periodic)."""
+    if not iv[I_PER + a]:
+        return x
+    length = f[F_PHI + a] - f[F_PLO + a]
+    return x - length * math.floor((x - _centre(kind, geo, row, a)) / length + 0.5)
 
 
 @njit(cache=True)  # engine-only dependencies: see codegen.sanitise_engine_cache
@@ -102,7 +146,7 @@ def wall_normal(kind, geo, row, px, py, pz):
         s = min(max(s, 0.0), 1.0)
         return _towards(px, py, pz, geo[row, 0] + s * ex, geo[row, 1] + s * ey, 0.0)
     if kind == WALL_TRIANGLE:
-        cx, cy, cz = _closest_on_triangle(px, py, pz, geo, row)
+        cx, cy, cz = closest_on_triangle(px, py, pz, geo, row)
         return _towards(px, py, pz, cx, cy, cz)
     if kind == WALL_CYLINDER:
         s, rx, ry, rz, rho = _axial(px, py, pz, geo, row)

@@ -5,12 +5,12 @@ direction y, between a base plane and a lid plane. The walls are made rough by t
 a ball-wall friction coefficient ``wall_friction`` (1.5, against 0.5 between particles), with
 the powder's cohesion and rolling resistance, so the first particle layer sticks and the
 sample fails inside the bulk; the ``shear_cell`` diagnostic measures how much the layers next
-to the walls slip (``slip_lid``, ``slip_base``) to check it. Why not corrugated or particle
-walls: the engine's walls are not periodic, so a particle touching a triangle ridge that
-crosses the periodic boundary loses its wall contact at the next neighbour-list rebuild (the
-engine stops with "active contacts vanished"); an infinite plane is the same seen from either
-side of the boundary. Glued particles would do for the base, but a particle's ``fix`` bits hold
-its velocity constant, so they cannot follow the lid's servo or vibrate with the cell.
+to the walls slip (``slip_lid``, ``slip_base``) to check it. Corrugated walls (a triangle
+sawtooth) became possible on 2026-12-21, when walls started to repeat with the period (a ridge
+that crosses the boundary keeps its contacts) and mesh contacts to be merged at shared edges;
+the cell has not been moved to them yet (issue 15). Glued particles would do for the base,
+but a particle's ``fix`` bits hold its velocity constant, so they cannot follow the lid's servo
+or vibrate with the cell.
 
 The lid is moved by the ``shear_lid`` driver (normal servo, staged shear, vibration), the base by
 a ``sinusoidal`` driver in y: the whole cell vibrates in phase. The procedure of one trial:
