@@ -160,7 +160,7 @@ def describe_run(args, cfg) -> None:
     folder of the kernel cache."""
     if level(args) < 1:
         return
-    from granflow.engine.codegen import cache_dir
+    from granflow.engine.kernel_cache import cache_dir
     from granflow.plugin_api.registry import get_registry
 
     reg = get_registry()

@@ -18,7 +18,7 @@ import numba
 
 from granflow.abi import SLOTS
 from granflow.engine import fnptr, loop
-from granflow.engine.codegen import _package_sources, import_generated, sanitise_engine_cache
+from granflow.engine.kernel_cache import import_generated, package_sources, sanitise_engine_cache
 
 BEGIN = "# >>> selection"
 END = "# <<< selection"
@@ -148,7 +148,7 @@ def _key(sel: SlotSelection, source: str) -> str:
     modules = {c.__module__ for c in sel.submodels.values()}
     modules.update(c.__module__ for c in sel.particle_dampings + sel.wall_drivers)
     for m in sorted(modules):
-        files += _package_sources(m)
+        files += package_sources(m)
     for p in sorted(set(files)):
         h.update(p.name.encode())
         h.update(p.read_bytes())

@@ -257,7 +257,7 @@ def _copy_back(n, s_i, s_j, s_act, s_hist, s_t0, s_tf, s_cf, s_nrm,
         nrm[k, :] = s_nrm[k, :]
 
 
-@njit(cache=True)  # engine-only dependencies: see codegen.sanitise_engine_cache
+@njit(cache=True)  # engine-only dependencies: see kernel_cache.sanitise_engine_cache
 def rebuild(pos, rad, fix, pos_ref, wa, wb, wact, wdisp,
             p_i, p_j, p_sh, p_act, p_hist, p_t0, p_tf, p_cf, p_nrm,
             s_i, s_j, s_sh, s_act, s_hist, s_t0, s_tf, s_cf, s_nrm,

@@ -287,7 +287,7 @@ def build_csr(n, pairs, n_pairs, wpairs, n_wpairs, idx):
         fill[j] += 1
 
 
-@njit(cache=True)  # engine-only dependencies: see codegen.sanitise_engine_cache
+@njit(cache=True)  # engine-only dependencies: see kernel_cache.sanitise_engine_cache
 def rebuild(P, W, pairs, spairs, wpairs, swpairs, idx, hist_init, f, iv):
     """Rebuild both lists and the CSR index; False if a buffer was too small."""
     wrap_positions(P.pos, f, iv)

@@ -130,7 +130,7 @@ def _nearest_copy(x, kind, geo, row, a, f, iv):
     return x - length * math.floor((x - _centre(kind, geo, row, a)) / length + 0.5)
 
 
-@njit(cache=True)  # engine-only dependencies: see codegen.sanitise_engine_cache
+@njit(cache=True)  # engine-only dependencies: see kernel_cache.sanitise_engine_cache
 def wall_normal(kind, geo, row, px, py, pz):
     """(n_x, n_y, n_z, dist) from the wall in row ``row`` of ``Walls.geo`` (of the given kind)
     to the point p (see the module docstring). Rows are indexed, not sliced: no array view (and no

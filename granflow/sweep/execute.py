@@ -381,7 +381,7 @@ def _warm(cfg, echo) -> None:
     """Compile this config's kernel once per cache: the first worker to need it compiles under
     a file lock, the others wait and then load it from the cache."""
     from granflow._version import __version__
-    from granflow.engine.codegen import cache_dir
+    from granflow.engine.kernel_cache import cache_dir
 
     sig = hashlib.sha256(warm_key(cfg, __version__).encode()).hexdigest()[:16]
     root = cache_dir()
