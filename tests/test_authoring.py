@@ -21,7 +21,7 @@ def test_new_plugin_scaffold_passes_the_suite(tmp_path, monkeypatch, capsys):
     root = tmp_path / "granflow-demo-law"
     for rel in ("pyproject.toml", "src/granflow_demo_law/__init__.py",
                 "src/granflow_demo_law/model.py", "tests/test_conformance.py",
-                "examples/collision.yaml", "README.md"):
+                "examples/collision2d.yaml", "examples/collision3d.yaml", "README.md"):
         assert (root / rel).is_file(), rel
     text = (root / "pyproject.toml").read_text()
     assert '[project.entry-points.granflow]\ndemo_law = "granflow_demo_law"' in text
@@ -34,6 +34,7 @@ def test_new_plugin_scaffold_passes_the_suite(tmp_path, monkeypatch, capsys):
     finally:
         for m in [m for m in sys.modules if m.startswith("granflow_demo_law")]:
             del sys.modules[m]
+    assert {r.plugin for r in results} == {"submodel.normal.demo_law"}
     bad = {r.check: r.message for r in results if not r.ok}
     assert not bad, bad
     assert "next:" in capsys.readouterr().out

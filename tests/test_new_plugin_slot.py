@@ -1,5 +1,6 @@
-"""`granflow new-plugin NAME --slot normal` writes a normal-slot sub-model package whose kernel
-passes the suite's contract checks; other slot values are refused by name. (The engine checks
+"""`granflow new-plugin NAME [--slot normal]` writes a normal-slot sub-model package (the
+default: slots are the only kind of contact law) whose kernel passes the suite's contract
+checks; other slot values are refused by name. (The engine checks
 and the example runs of the package are exercised by tests/test_tutorial.py.)"""
 from __future__ import annotations
 
@@ -54,9 +55,15 @@ def test_other_slots_are_refused_with_the_allowed_ones(tmp_path, capsys):
     assert not any(tmp_path.iterdir())  # nothing written
 
 
-def test_without_slot_the_whole_law_package_is_unchanged(tmp_path):
-    assert main(["new-plugin", "demo_law", "--dir", str(tmp_path)]) == 0
-    root = tmp_path / "granflow-demo-law"
-    assert (root / "examples/collision.yaml").is_file()
-    assert not (root / "examples/collision3d.yaml").exists()
-    assert "def granflow_contact_models" in (root / "src/granflow_demo_law/__init__.py").read_text()
+def test_without_slot_the_package_is_a_normal_sub_model(tmp_path):
+    """Slots are the only kind of contact law: the default is --slot normal, file for file."""
+    assert main(["new-plugin", "demo_law", "--dir", str(tmp_path / "a")]) == 0
+    assert main(["new-plugin", "demo_law", "--slot", "normal", "--dir", str(tmp_path / "b")]) == 0
+    a, b = (tmp_path / d / "granflow-demo-law" for d in "ab")
+    files = sorted(p.relative_to(a) for p in a.rglob("*") if p.is_file())
+    assert files == sorted(p.relative_to(b) for p in b.rglob("*") if p.is_file())
+    assert all((a / f).read_text() == (b / f).read_text() for f in files)
+    assert not (a / "examples/collision.yaml").exists()
+    init = (a / "src/granflow_demo_law/__init__.py").read_text()
+    assert "def granflow_submodels" in init and "granflow_contact_models" not in init
+    assert "ContactModel" not in (a / "src/granflow_demo_law/model.py").read_text()

@@ -1,15 +1,15 @@
 """``granflow new-plugin NAME [--dir DIR] [--slot SLOT]``: write a separately installable
-contact-law package (its own pyproject with the ``granflow`` entry point, a working linear law
-to edit, conformance tests, example configs and a README).
+contact sub-model package (its own pyproject with the ``granflow`` entry point, a working
+linear law to edit, conformance tests, a 2D and a 3D example config and a README).
 
 NAME is the law's ``kind`` (letters, digits, '_'); the distribution is called
-``granflow-<name>`` and the import package ``granflow_<name>``. Without ``--slot`` the package
-holds a whole contact model (``granflow_contact_models``, the 2D engine); with ``--slot normal``
-it holds a normal-slot sub-model (``granflow_submodels``, the ABI of ``granflow.abi``: one
-source for 2D and 3D) with a 2D and a 3D example. Then::
+``granflow-<name>`` and the import package ``granflow_<name>``. The package holds a sub-model
+for one contact slot (``--slot``, default ``normal``), published by ``granflow_submodels``
+and written against the ABI of ``granflow.abi``: one source for 2D and 3D. Sub-model slots
+are the only kind of contact law granflow runs (the whole-law engine is retired). Then::
 
     pip install -e DIR/granflow-<name>
-    granflow check-plugin granflow-<name>        # or, for a sub-model: normal.<name>
+    granflow check-plugin normal.<name>
 """
 from __future__ import annotations
 
@@ -19,8 +19,7 @@ from pathlib import Path
 from granflow.abi import ABI_VERSION, SLOTS
 from granflow.cli import verbosity
 
-FILES = {
-    "pyproject.toml": '''\
+PYPROJECT = '''\
 [build-system]
 requires = ["setuptools>=77", "wheel"]
 build-backend = "setuptools.build_meta"
@@ -28,7 +27,7 @@ build-backend = "setuptools.build_meta"
 [project]
 name = "{dist}"
 version = "0.1.0"
-description = "A granflow contact model: {name}"
+description = "A granflow {slot} sub-model: {name}"
 readme = "README.md"
 requires-python = ">=3.11"
 dependencies = ["granflow>=0.1"]
@@ -45,141 +44,11 @@ where = ["src"]
 
 [tool.pytest.ini_options]
 testpaths = ["tests"]
-''',
-    "src/{pkg}/__init__.py": '''\
-"""{dist}: publishes the ``{name}`` contact model to granflow."""
-from granflow.plugin_api import hookimpl
-
-__version__ = "0.1.0"
-
-
-@hookimpl
-def granflow_contact_models():
-    from {pkg}.model import {cls}
-
-    return [{cls}]
-''',
-    "src/{pkg}/model.py": '''\
-"""The ``{name}`` contact law (edit me): a linear spring with a Coulomb slider.
-
-    fn = kn * delta  (delta > 0; 0 otherwise),   Delta fs = -ks * vt * dt,  |fs| <= mu * fn
-
-delta: overlap (m), vt: tangential contact velocity (m/s); kn, ks: contact stiffnesses (N/m),
-the particles' springs in series. Document your law, its units and its source here: this text
-is what `granflow plugins` and the conformance report show.
-"""
-from __future__ import annotations
-
-from typing import Literal
-
-import numpy as np
-from numba import njit
-from pydantic import BaseModel, ConfigDict, Field
-
-from granflow.laws.mixing import series
-from granflow.laws.shear_spring import incremental_coulomb
-from granflow.plugin_api import ContactModel, ContactModelParams, FiniteFloat, HistoryField
-
-KN, KS = range(2)  # positions in the coefficient vector made by pack()
-
-
-class {cls}Material(BaseModel):
-    """Per-material parameters (beside granflow's own density and friction)."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
-    # FiniteFloat: a finite number; true/false, text, inf and nan are config errors
-    kn: FiniteFloat = Field(gt=0, description="particle normal stiffness",
-                            json_schema_extra={{"unit": "N/m"}})
-    ks: FiniteFloat = Field(ge=0, description="particle shear stiffness",
-                            json_schema_extra={{"unit": "N/m"}})
-
-
-class {cls}Params(ContactModelParams):
-    """Model-wide options of the contact_model section."""
-
-    kind: Literal["{name}"] = "{name}"
-
-
-@njit
-def normal_force(delta, ddelta, r_eff, m_eff, c, h):
-    kn = c[KN]
-    fn = kn * delta if delta > 0.0 else 0.0
-    return fn, kn, c[KS], fn, 0.5 * fn * fn / kn
-
-
-@njit
-def tangential_force(vt, dt, ks, mu, fn_friction, fn_damp, ft_damp, c, h):
-    return incremental_coulomb(vt, dt, ks, mu, fn_friction, ft_damp, h, 0, False)
-
-
-class {cls}(ContactModel):
-    """Linear spring and Coulomb slider (the template law: replace it with yours)."""
-
-    name = "{name}"
-    Params = {cls}Params
-    MaterialParams = {cls}Material
-    history = (HistoryField("fs", "shear spring force along the tangent", "N", kind="tangential"),)
-    elastic = True  # conserves energy without damping (checked by the suite)
-    normal_force = normal_force
-    tangential_force = tangential_force
-    # parameter sets the conformance suite runs the model with (two different materials)
-    examples = ({{"materials": [{{"kn": 1e6, "ks": 1e6}}, {{"kn": 2e6, "ks": 1.5e6}}]}},)
-
-    @classmethod
-    def pack(cls, params, mat_i, mat_j, wall):
-        return np.array([series(mat_i.kn, mat_j.kn), series(mat_i.ks, mat_j.ks)])
-
-    @classmethod
-    def particle_stiffness(cls, material):
-        return max(material.kn, material.ks)
-
-    @classmethod
-    def linear_stiffness(cls, coeff):
-        return float(coeff[KN]), float(coeff[KS])
-''',
-    "tests/test_conformance.py": '''\
-"""The model passes granflow's conformance suite (one test per law: pytest -k C6)."""
-from granflow.testing import ContactModelConformance
-
-from {pkg}.model import {cls}
-
-
-class Test{cls}(ContactModelConformance):
-    plugin = {cls}
-    # expected_failures = {{"C12_analytic_properties": "why this law knowingly fails it"}}
-''',
-    "examples/collision.yaml": '''\
-title: head-on collision with the {name} contact model
-materials:
-  grain: {{density: 2500.0, friction: 0.4, kn: 1.0e6, ks: 1.0e6}}
-particles:
-  - {{x: -0.0101, y: 0.0, radius: 0.01, material: grain, vx: 0.5}}
-  - {{x: 0.0101, y: 0.0, radius: 0.01, material: grain, vx: -0.5}}
-contact_model: {{kind: {name}}}
-integration: {{dt: auto, safety: 0.05, duration: 6.0e-4}}
-diagnostics:
-  - {{kind: energy, every_steps: 10}}
-''',
-    "README.md": '''\
-# {dist}
-
-A granflow contact model, `{name}`, packaged on its own.
-
-```bash
-pip install -e .                      # granflow finds it through [project.entry-points.granflow]
-granflow plugins --kind contact_model # lists {name}
-granflow check-plugin {dist}          # the conformance suite, readable report
-granflow run examples/collision.yaml  # an experiment with it
-pytest                                # the same suite as tests (pytest -k C6 for one law)
-```
-''',
-}
-
+'''
 
 SLOT_FILES = {
     "normal": {
-        "pyproject.toml": FILES["pyproject.toml"].replace(
-            "A granflow contact model: {name}", "A granflow normal sub-model: {name}"),
+        "pyproject.toml": PYPROJECT.replace("{slot}", "normal"),
         "src/{pkg}/__init__.py": '''\
 """{dist}: publishes the ``{name}`` normal sub-model to granflow."""
 from granflow.plugin_api import hookimpl
@@ -375,15 +244,13 @@ def add_parser(sub) -> None:
     p.add_argument("name", help="the law's kind, e.g. my_law")
     p.add_argument("--dir", default=".", help="folder to create granflow-<name>/ in (default: .)")
     p.add_argument("--force", action="store_true", help="overwrite an existing folder's files")
-    p.add_argument("--slot", default=None, metavar="SLOT",
-                   help="write a sub-model for this contact slot instead of a whole contact "
-                   f"model (supported: {', '.join(SLOT_FILES)})")
+    p.add_argument("--slot", default="normal", metavar="SLOT",
+                   help="the contact slot the sub-model fills (default: normal; supported: "
+                   f"{', '.join(SLOT_FILES)})")
     p.set_defaults(func=main)
 
 
-def _files(slot: str | None) -> dict[str, str]:
-    if slot is None:
-        return FILES
+def _files(slot: str) -> dict[str, str]:
     if slot not in SLOT_FILES:
         allowed = ", ".join(SLOT_FILES)
         why = (f"scaffolding a {slot} sub-model is not supported yet" if slot in SLOTS else
@@ -392,19 +259,22 @@ def _files(slot: str | None) -> dict[str, str]:
     return SLOT_FILES[slot]
 
 
-def installed_clash(name: str, slot: str | None = None) -> str | None:
-    """Why ``name`` would clash with what is installed, or None: a contact model (or, with
-    ``slot``, a sub-model of that slot) of that name, or a package ``granflow-<name>`` or an
-    entry point ``<name>`` in the ``granflow`` group (the new package's own names)."""
+def installed_clash(name: str, slot: str = "normal") -> str | None:
+    """Why ``name`` would clash with what is installed, or None: a short-form contact model
+    (``contact_model: {kind: NAME}``) or a sub-model of ``slot`` of that name, or a package
+    ``granflow-<name>`` or an entry point ``<name>`` in the ``granflow`` group (the new
+    package's own names)."""
     import importlib.metadata
 
     from granflow.plugin_api.registry import ENTRY_POINT_GROUP, get_registry
 
     reg = get_registry()
-    kind, key = ("submodel", f"{slot}.{name}") if slot else ("contact_model", name)
-    if key in reg.plugins[kind]:
-        what = f"{slot} sub-model" if slot else "contact model"
-        return f"an installed {what} has this name ({reg.origin.get(reg.plugins[kind][key], '?')})"
+    taken = [f"an installed {what} has this name ({reg.origin.get(reg.plugins[kind][key], '?')})"
+             for kind, key, what in (("contact_model", name, "contact model"),
+                                     ("submodel", f"{slot}.{name}", f"{slot} sub-model"))
+             if key in reg.plugins[kind]]
+    if taken:
+        return "; ".join(taken)
     dist = f"granflow-{name.replace('_', '-')}"
     try:
         importlib.metadata.distribution(dist)
@@ -417,7 +287,7 @@ def installed_clash(name: str, slot: str | None = None) -> str | None:
 
 
 def scaffold(name: str, where: str | Path = ".", force: bool = False,
-             slot: str | None = None) -> Path:
+             slot: str = "normal") -> Path:
     if not re.fullmatch(r"[a-z][a-z0-9_]*", name):
         raise ValueError(f"'{name}': use lower-case letters, digits and '_', starting with a "
                          "letter")
@@ -439,7 +309,7 @@ def scaffold(name: str, where: str | Path = ".", force: bool = False,
 
 
 def main(args) -> int:
-    slot = getattr(args, "slot", None)
+    slot = getattr(args, "slot", "normal")
     try:
         root = scaffold(args.name, args.dir, args.force, slot)
     except (ValueError, FileExistsError) as exc:
@@ -447,11 +317,7 @@ def main(args) -> int:
     print(f"wrote {root}/")
     for rel in _files(slot):
         print(f"  {rel.format(pkg=f'granflow_{args.name}')}")
-    if slot is None:
-        print(f"next:\n  pip install -e {root}\n  granflow check-plugin {root.name}\n"
-              f"  granflow run {root}/examples/collision.yaml")
-    else:
-        print(f"next:\n  pip install -e {root}\n  granflow check-plugin {slot}.{args.name}\n"
-              f"  granflow run {root}/examples/collision3d.yaml\n"
-              f"  granflow run {root}/examples/collision2d.yaml")
+    print(f"next:\n  pip install -e {root}\n  granflow check-plugin {slot}.{args.name}\n"
+          f"  granflow run {root}/examples/collision3d.yaml\n"
+          f"  granflow run {root}/examples/collision2d.yaml")
     return 0
