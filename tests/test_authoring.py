@@ -1,6 +1,7 @@
 """The authoring path: `granflow new-plugin` writes a package whose law passes the suite, and
-the example third-party package (plugins/examples/granflow-linear-cohesion) is discovered,
-runs a config and passes `granflow check-plugin` once installed on its own."""
+the example third-party package (plugins/examples/granflow-linear-cohesion, a normal-slot
+sub-model) is discovered, runs its 2D and 3D configs and passes `granflow check-plugin` once
+installed on its own."""
 from __future__ import annotations
 
 import importlib
@@ -60,11 +61,17 @@ needs_example = pytest.mark.skipif(
 
 @needs_example
 def test_example_package_discovered_runs_and_passes(capsys):
-    assert main(["plugins", "--kind", "contact_model"]) in (0, 1)
+    """The example is a normal-slot sub-model: listed, both examples (2D, 3D) pass their
+    checks, and check-plugin passes (engine checks in both dimensions)."""
+    assert main(["plugins", "--kind", "submodel"]) in (0, 1)
     out = capsys.readouterr().out
-    assert "linear_cohesion  [granflow-linear-cohesion==" in out
-    assert main(["run", str(EXAMPLE / "examples" / "collision.yaml"), "--no-progress"]) == 0
-    assert "[PASS]" in capsys.readouterr().out
+    assert "normal.linear_cohesion  [granflow-linear-cohesion==" in out
+    for config in ("collision2d.yaml", "collision3d.yaml"):
+        assert main(["run", str(EXAMPLE / "examples" / config), "--no-progress"]) == 0
+        assert capsys.readouterr().out.count("[PASS]") == 2, config
     assert main(["check-plugin", "granflow-linear-cohesion"]) == 0
     out = capsys.readouterr().out
-    assert "2 plugin(s)" in out and "FAIL" not in out  # the whole law and its slot form
+    assert "1 plugin(s)" in out and "FAIL" not in out
+    assert "submodel.normal.linear_cohesion" in out
+    for chk in ("S8_engine_2d", "S9_engine_3d"):
+        assert f"PASS  {chk}" in out, out

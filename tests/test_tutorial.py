@@ -60,15 +60,18 @@ def _env(bin_dir: Path) -> dict:
 
 
 def _check(log: str) -> None:
-    assert "power_law" in log and "granflow-power-law" in log
-    assert re.search(r"16 checks in .*: (\d+ passed|.*skip)", log) and "FAIL" not in log, log
-    assert "C12_analytic_properties" in log
-    # section 5: the normal-slot sub-model, its pytest suite, both examples and check-plugin
-    assert "submodel.normal.stiff_spring" in log and "granflow-stiff-spring" in log
+    """The sub-model was found, passed the whole suite (the engine checks in 2D and 3D), and
+    both example runs (2D, 3D: one source) passed their checks against the closed form."""
+    assert "normal.power_law" in log and "granflow-power-law" in log
+    assert "submodel.normal.power_law" in log
     assert re.search(r"7 checks in .*: 6 passed, 1 skipped", log), log
     for chk in ("S8_engine_2d", "S9_engine_3d"):
         assert re.search(rf"PASS +{chk}", log), log
-    assert log.count("[PASS] speed after the collision equals the approach speed") == 2, log
+    for label in ("speed after the collision equals the approach speed",
+                  "contact duration of the closed form"):
+        assert log.count(f"[PASS] {label}") == 2, (label, log)
+    assert "FAIL" not in log, log
+    assert re.search(r"\d+ passed", log), log  # the package's own pytest run
 
 
 def test_tutorial_in_this_environment(tmp_path):
