@@ -398,16 +398,21 @@ def validate(raw: dict, source: str = "config", preset: bool = True):
     A 2D config that gives its law in the short form (``contact_model:`` + ``damping:``) is
     checked as written, then, with ``preset``, translated into sub-model slots
     (``granflow.config.presets``) where the translation is exact: the slot config is returned
-    and keeps the written one (``cfg.as_written()``). Where it is not exact the written config
-    is returned, to run on the whole-law engine, with the reason in ``cfg._preset_note``."""
+    and keeps the written one (``cfg.as_written()``). A third-party whole law, or a built-in
+    one with an option the slots cannot reproduce, is refused (ConfigError saying how to port
+    it or what to write instead: no engine runs a whole law). Where the translation is not
+    exact otherwise, the written config is returned, to run on the whole-law engine, with the
+    reason in ``cfg._preset_note``."""
     cfg = _validate(raw, source)
     if not preset or cfg.contact_model is None:
         return cfg
-    from granflow.config.presets import slots_from_whole_law
+    from granflow.config.presets import NoSlotEquivalent, ThirdPartyWholeLaw, slots_from_whole_law
 
     try:
         translated = slots_from_whole_law(raw)
-    except ValueError as exc:  # ThirdPartyWholeLaw included: it runs on the whole-law engine
+    except (ThirdPartyWholeLaw, NoSlotEquivalent) as exc:  # no engine runs it: refused
+        raise ConfigError([str(exc)], source) from None
+    except ValueError as exc:
         cfg._preset_note = str(exc)
         return cfg
     try:

@@ -13,7 +13,9 @@ one of granflow's built-in whole laws. The mapping table and the gaps: docs/slot
 dashpot off while sliding, full-radius lever arms): docs/physics.md.
 
 ``granflow.config.validate`` applies the translation to every short-form config it can
-translate exactly; the others stay on the whole-law engine.
+translate exactly and refuses a third-party whole law (``ThirdPartyWholeLaw``) and a built-in
+one with an option the slots cannot reproduce (``NoSlotEquivalent``); the other untranslated
+cases (a third-party contact-scope damping) stay on the whole-law engine while it exists.
 """
 from __future__ import annotations
 
@@ -39,30 +41,51 @@ PARTICLE_DAMPINGS = frozenset({"local"})
 
 
 
-def no_slot_equivalent(option: str, value: Any, why: str) -> ValueError:
+class NoSlotEquivalent(ValueError):
+    """A built-in whole law with an option the slots cannot reproduce exactly: no engine runs
+    it, so ``granflow.config.validate`` refuses the config (the message names the option,
+    its value, why, and what to write instead)."""
+
+
+def no_slot_equivalent(option: str, value: Any, why: str, instead: str) -> NoSlotEquivalent:
     """The error for an option the slots cannot reproduce exactly."""
-    return ValueError(f"{option}: {value!r} has no slot equivalent yet ({why}); keep this config "
-                      "on the whole-law engine or give the law as slots (`contact:`)")
+    return NoSlotEquivalent(f"{option}: {value!r} has no slot equivalent ({why}), and no engine "
+                            f"runs a whole law any more; {instead}")
+
+
+def port_advice() -> str:
+    """How to port a whole-law contact model (a ``ContactModel`` plugin) to sub-model slots:
+    the sentence the config preset and the conformance suite both give."""
+    from granflow.abi import ABI_VERSION
+
+    return ("Port it to sub-model slots: a granflow.plugin_api.SubModel with slot = 'normal' "
+            "(or a composite of slots), abi_version = the granflow.abi.ABI_VERSION it is written "
+            f"against ({ABI_VERSION}) and a kernel(g, c, h, out), published by a "
+            "granflow_submodels hook (`granflow new-plugin NAME --slot normal` writes a "
+            "skeleton; docs/writing-a-contact-model.md, 'Porting a whole-law contact model'), "
+            "then give the law as `contact: {normal: {kind: ...}, tangential: {kind: "
+            "linear_history}}`")
+
+
+def is_builtin_whole_law(cls: type) -> bool:
+    """Whether a ``contact_model`` plugin class is one of granflow's own whole laws, the ones
+    the short form translates into slots (``LAWS``); any other cannot run (no engine runs a
+    whole law)."""
+    return getattr(cls, "name", None) in LAWS and (
+        getattr(cls, "__module__", "") or "").startswith("granflow_plugins.")
 
 
 class ThirdPartyWholeLaw(ValueError):
-    """A ``contact_model`` kind that is not one of granflow's built-in whole laws: the slot
-    engine cannot run it, so the config stays on the whole-law engine, which is being retired;
-    the message says how to port the law."""
+    """A ``contact_model`` kind that is not one of granflow's built-in whole laws: only those
+    translate into slots, and no engine runs a whole law (the whole-law engine is retired), so
+    ``granflow.config.validate`` refuses such a config; the message says how to port the law."""
 
     def __init__(self, kind: Any):
-        from granflow.abi import ABI_VERSION
-
         super().__init__(
             f"contact_model.kind: {kind!r} is not a built-in whole law (the short form "
-            f"translates {', '.join(sorted(LAWS))}); a third-party whole-law contact model "
-            "(a ContactModel plugin) runs on the whole-law engine, which is being retired. Port it "
-            "to sub-model slots: a granflow.plugin_api.SubModel with slot = 'normal' (or a "
-            "composite of slots), abi_version = granflow.abi.ABI_VERSION "
-            f"({ABI_VERSION}) and a kernel(g, c, h, out), published by a granflow_submodels "
-            "hook (`granflow new-plugin NAME --slot normal` writes a skeleton; "
-            "docs/writing-a-contact-model.md), then give the law as "
-            "`contact: {normal: {kind: ...}, tangential: {kind: linear_history}}`")
+            f"translates {', '.join(sorted(LAWS))} into sub-model slots); a third-party "
+            "whole-law contact model (a ContactModel plugin) cannot run: the whole-law engine "
+            f"is retired. {port_advice()}")
 
 
 @dataclass(frozen=True)
@@ -127,10 +150,17 @@ def slots_from_whole_law(raw: dict) -> dict:
     fn_crit = "elastic"
     if params.coulomb_with_dashpot and normal_dashpot:
         if law.normal_sets_fn_crit:
+            # the whole law limits friction by max(f_hys + kc delta + F_d, 0); the slot
+            # engine adds the dashpot only to a limit it computes itself (contact.fn_crit),
+            # never to one a normal slot sets, and no damping slot adds it
             raise no_slot_equivalent(
                 "contact_model.coulomb_with_dashpot", True,
                 f"the {kind} normal slot sets the Coulomb limit's normal force itself, the "
-                "force above the adhesive limit without the dashpot")
+                "force above the adhesive limit without the dashpot",
+                "drop coulomb_with_dashpot (the Coulomb limit of the force above the adhesive "
+                "limit, without the dashpot) or the normal dashpot, or give the law as slots "
+                "(`contact: {normal: {kind: luding}, damping: {...}, tangential: {kind: "
+                "linear_history}}`)")
         # the whole law limits friction by max(F_n + F_d, 0); where the total cannot pull
         # (a law without tension, a notension dashpot) that is |F_n + F_d| (fn_crit: total)
         pulls = law.may_pull(params) or not all(p.notension for _, p in dashpots)

@@ -63,14 +63,17 @@ def test_the_short_form_runs_as_slots_and_keeps_the_written_config():
     assert validate(bin_config(), preset=False).contact_model is not None
 
 
-def test_a_law_without_exact_slots_stays_on_the_whole_law_engine_and_says_why():
+def test_a_law_without_exact_slots_is_refused_and_says_why():
+    """No engine runs a whole law: validate refuses what the slots cannot reproduce exactly
+    (tests/slots/test_presets.py has the message)."""
+    from granflow.config.loader import ConfigError
+
     raw = bin_config()
     raw["contact_model"] = {"kind": "luding", "coulomb_with_dashpot": True}
     raw["materials"] = {name: {"density": 2500.0, "friction": 0.3, "k1": 1e6, "k2": 1.5e6,
                                "kc": 1e4, "ks": 1e6} for name in ("grain", "steel")}
-    cfg = validate(raw)
-    assert cfg.contact is None and "coulomb_with_dashpot" in cfg._preset_note
-    assert isinstance(build_simulation(cfg), Simulation)
+    with pytest.raises(ConfigError, match="coulomb_with_dashpot"):
+        validate(raw)
 
 
 def test_dt_auto_with_generate_is_the_whole_law_engines():

@@ -19,15 +19,29 @@ import numpy as np
 import pytest
 
 from granflow.config import validate
-from granflow.config.loader import read_yaml
+from granflow.config.loader import ConfigError, read_yaml
 from granflow.config.presets import slots_from_whole_law
-from granflow.engine.simulation import Simulation
 from granflow.engine.slot_simulation import SlotSimulation
 from plugins.diagnostics.collisions import FIELDS
 from tests.conftest import CONFIGS, two_balls
 
+try:  # the whole-law engine, being retired: the parity tests run while it exists
+    from granflow.engine.simulation import Simulation
+except ImportError:  # pragma: no cover - after its deletion
+    Simulation = None
+
 RTOL = 1e-12
 EVENTS = [{"kind": "collisions"}]
+# parity against the whole-law engine (pytest -m whole_law), skipped once it is deleted
+_WHOLE_LAW = [pytest.mark.whole_law,
+              pytest.mark.skipif(Simulation is None, reason="the whole-law engine is deleted")]
+
+
+def whole_law_marks(test):
+    """Mark a parity test: ``whole_law``, and skipped without the whole-law engine."""
+    for mark in reversed(_WHOLE_LAW):
+        test = mark(test)
+    return test
 
 
 def ball_on_wall(speed=50.0) -> dict:
@@ -174,6 +188,7 @@ def assert_same_records(a: dict, b: dict, rtol=RTOL) -> None:
             assert np.abs(x - y).max() <= rtol * scale, (f, x, y)
 
 
+@whole_law_marks
 @pytest.mark.parametrize("geometry", ["pair", "wall"])
 @pytest.mark.parametrize("case, law, damping, materials", CASES)
 def test_translated_law_reproduces_the_whole_law_engine(case, law, damping, materials, geometry):
@@ -196,6 +211,7 @@ def test_translated_law_reproduces_the_whole_law_engine(case, law, damping, mate
         assert np.abs(ref.state.omg - spins).max() > 1e-6 * np.abs(spins).max()
 
 
+@whole_law_marks
 def test_dt_auto_is_the_whole_law_engines():
     """dt: auto on the slot engine uses the sub-models' hints; the preset writes each
     material's particle stiffness, so the slot engine finds the whole-law engine's
@@ -214,6 +230,7 @@ def test_dt_auto_is_the_whole_law_engines():
 THESIS = sorted(p.name for p in (CONFIGS / "thesis").glob("case*.yaml"))
 
 
+@whole_law_marks
 @pytest.mark.parametrize("name", THESIS)
 def test_thesis_configs_translate_and_give_the_same_collisions(name):
     raw = read_yaml(CONFIGS / "thesis" / name)
@@ -251,23 +268,60 @@ def test_what_has_no_slot_equivalent_is_refused_by_name(raw, words):
         assert w in str(err.value), (w, str(err.value))
 
 
-def test_a_third_party_whole_law_stays_on_the_whole_law_engine_with_how_to_port(monkeypatch):
-    """validate keeps it on the whole-law engine (being retired); the note says how to port."""
-    from granflow.config import presets
+@pytest.fixture
+def lopsided_installed():
+    """The registry with a third-party whole law (tests/testing_plugin/broken.py) installed."""
+    from granflow.plugin_api.registry import Registry, get_registry, set_registry
+    from tests.testing_plugin.broken import Lopsided
 
+    good = get_registry()
+    reg = Registry(plugins={k: dict(v) for k, v in good.plugins.items()},
+                   origin=dict(good.origin), problems=list(good.problems))
+    reg.plugins["contact_model"]["lopsided"] = Lopsided
+    reg.origin[Lopsided] = "lopsided-law==0.1"
+    set_registry(reg)
+    yield reg
+    set_registry(None)
+
+
+def test_a_third_party_whole_law_is_refused_with_how_to_port(lopsided_installed):
+    """No engine runs a whole law: validate refuses an installed third-party one (it does not
+    fall back), and the message says how to port it to slots."""
     raw = {**hooke_pair(), "contact_model": {"kind": "lopsided"}}
-    with pytest.raises(presets.ThirdPartyWholeLaw) as err:
-        slots_from_whole_law(raw)
-    for w in ("'lopsided'", "being retired", "SubModel", "abi_version", "--slot normal",
-              "contact:"):
-        assert w in str(err.value), w
+    raw["materials"] = {"ball": {"density": 1.0, "friction": 0.3, "kn": 1e8, "ks": 1e8}}
+    with pytest.raises(ConfigError) as err:
+        validate(raw)
+    for w in ("contact_model.kind: 'lopsided'", "not a built-in whole law", "cannot run",
+              "SubModel", "slot = 'normal'", "abi_version", "--slot normal", "contact:"):
+        assert w in str(err.value), (w, str(err.value))
+    assert validate(raw, preset=False).contact_model.kind == "lopsided"  # the schema knows it
 
-    def third_party(raw):  # as for an installed third-party law (none is installed here)
-        raise presets.ThirdPartyWholeLaw("lopsided")
 
-    monkeypatch.setattr(presets, "slots_from_whole_law", third_party)
-    cfg = validate(hooke_pair())
-    assert cfg.contact is None and "contact_model.kind: 'lopsided'" in cfg._preset_note
+def luding_dashpot_limit() -> dict:
+    """Luding with the Coulomb limit of the force above the adhesive limit plus the normal
+    dashpot (the whole law's coulomb_with_dashpot), on the oblique pair."""
+    raw = {**hooke_pair(), "contact_model": {"kind": "luding", "coulomb_with_dashpot": True},
+           "damping": [{**VISCOUS, "notension": True}]}
+    raw["materials"] = {"ball": {"density": 1.0, "friction": 0.3, **LUD["ball"]}}
+    return raw
+
+
+def test_luding_with_the_dashpot_in_its_coulomb_limit_is_refused_saying_what_to_write():
+    """The luding normal slot sets the Coulomb limit's normal force itself (the force above
+    the adhesive limit); the engine adds the dashpot only to a limit it computes, and no
+    damping slot adds it: no exact slot form, so validate refuses it (no fallback)."""
+    with pytest.raises(ConfigError) as err:
+        validate(luding_dashpot_limit())
+    for w in ("contact_model.coulomb_with_dashpot: True", "no slot equivalent",
+              "drop coulomb_with_dashpot", "contact: {normal: {kind: luding}"):
+        assert w in str(err.value), (w, str(err.value))
+    # what the message offers instead is valid and translates
+    for change in ({"coulomb_with_dashpot": False}, {}):
+        raw = luding_dashpot_limit()
+        raw["contact_model"].update(change)
+        if not change:
+            raw["damping"] = []
+        assert validate(raw).contact.normal.kind == "luding"
 
 
 def test_two_dashpots_and_the_sliding_dashpot_translate():
