@@ -531,8 +531,8 @@ def c14_repeat(target):
     st = tr.sim.state
     if not tr.separated:
         raise Skipped("the pairs did not separate within the step limit")
-    a = np.concatenate([st.vel[0:2].ravel(), st.omg[0:2]])
-    b = np.concatenate([st.vel[2:4].ravel(), st.omg[2:4]])
+    a = np.concatenate([st.vel[0:2].ravel(), st.omg[0:2].ravel()])
+    b = np.concatenate([st.vel[2:4].ravel(), st.omg[2:4].ravel()])
     if not np.allclose(a, b, rtol=1e-8, atol=1e-10 * ex.speed / ex.radius):
         raise LawBroken("history returns to its initial state after separation",
                         "two identical collisions of the same materials, one after the other, "
@@ -583,8 +583,8 @@ def c16_deterministic(target):
         sim = build_sim(target, raw)
         sim.advance(400)
         st = sim.state
-        hist = getattr(st, "pairs", {}).get("hist", np.zeros(0))
-        runs.append((st.pos.copy(), st.vel.copy(), st.omg.copy(), np.array(hist, copy=True)))
+        runs.append((st.pos.copy(), st.vel.copy(), st.omg.copy(),
+                     np.array(st.pairs.hist, copy=True)))
     for name, a, b in zip(("positions", "velocities", "spins", "history"), *runs, strict=True):
         if not np.array_equal(a, b):
             raise LawBroken("deterministic", f"two identical runs of 400 steps gave different "

@@ -12,8 +12,9 @@ from pydantic_core import PydanticUndefined
 from granflow.numbers import loose_number_fields, plain_type
 from granflow.testing.core import KINDS, LawBroken, Skipped, check
 
-# The engine's argument types, as the fused kernel passes them (granflow.engine.kernel_template):
-# scalars are float64, coefficient vectors and history rows C-contiguous float64 1-D arrays.
+# The argument types of each njit function (scalars float64, coefficient vectors and history
+# rows C-contiguous float64 1-D arrays): a built-in whole law's functions are called so by the
+# suite's own checks (the slot engine runs its sub-model form); a slot kernel's: _compiles_submodel.
 SIGNATURES = {
     ("contact_model", "normal_force"): ("delta", "ddelta", "r_eff", "m_eff", "c[:]", "h[:]"),
     ("contact_model", "tangential_force"): ("vt", "dt", "ks", "mu", "fn_friction", "fn_damp",
@@ -31,6 +32,8 @@ def _contract(target):
     from granflow.plugin_api.registry import contract_violations
 
     cls = target.cls
+    if target.kind == "contact_model":
+        _refuse_third_party_whole_law(target)
     reasons = contract_violations(target.kind, cls)
     if reasons:
         raise LawBroken("plugin contract", "; ".join(reasons), {"class": cls.__qualname__,
@@ -51,6 +54,20 @@ def _contract(target):
     if not getattr(cls, "examples", ()):
         notes.append("no `examples` declared: the suite derived parameters from the schema")
     return notes
+
+
+def _refuse_third_party_whole_law(target) -> None:
+    """A whole-law contact model that is not one of granflow's own cannot run anywhere (the
+    whole-law engine is retired; only the built-in ones translate into slots): refused by
+    name, with how to port it. The other checks are then skipped (``Target.blocked``)."""
+    from granflow.config.presets import is_builtin_whole_law, port_advice
+
+    cls = target.cls
+    if not is_builtin_whole_law(cls):
+        raise LawBroken("whole-law contact models are retired",
+                        f"'{target.name}' ({cls.__module__}.{cls.__qualname__}, {target.origin}) "
+                        "is a whole-law contact model (a ContactModel plugin), which no granflow "
+                        f"engine runs any more. {port_advice()}", {"class": cls.__qualname__})
 
 
 def _compiles_submodel(target):

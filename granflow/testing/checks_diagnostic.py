@@ -13,7 +13,7 @@ K = "diagnostic"
 def _state(sim):
     st = sim.state
     return {"positions": st.pos, "velocities": st.vel, "spins": st.omg, "forces": st.frc,
-            "wall points": st.wa, "wall velocities": st.wvel, "time": np.array([sim.time])}
+            "wall points": st.wa, "wall velocities": st.W.vel, "time": np.array([sim.time])}
 
 
 @check(K, "G1_does_not_change_the_run", "a run with and without the diagnostic is "

@@ -152,7 +152,7 @@ def w4_run(target):
         raw = base_scenario()
         raw["wall_drivers"] = [{**p.model_dump(mode="json"), "walls": ["moving"]}]
         sim = build_sim(target, raw)
-        seg = sim.segment_wall.index("moving")
+        seg = int(sim.segments_of("moving")[0])
         a0 = sim.state.wa[seg].copy()
         x0 = np.array(cls.displacement(p, 0.0))
         jumps = [t for t in (cls.velocity_jumps(p) or ()) if math.isfinite(t)]

@@ -1,7 +1,12 @@
-"""Small configs run through the real engine (``Simulation``) for the conformance checks.
+"""Small 2D configs run through the slot engine (``SlotSimulation``) for the conformance
+checks of contact models, dampings, wall drivers and diagnostics.
 
-Every scenario is a plain config dict validated against the target's registry, so the plugin
-under test runs exactly as in a user's experiment, fused into the engine's kernel.
+Every scenario is a plain config dict in the short form (``contact_model:`` + ``damping:``),
+translated into sub-model slots by the config preset (``granflow.config.presets``) exactly as
+``granflow.config.validate`` translates a user's config, and validated against the target's
+registry, so the plugin under test runs as in a user's experiment, fused into the engine's
+cycle. A whole law that is not built in cannot run (no engine runs a whole law): the checks
+that need a run are refused with how to port it (``LawBroken``).
 """
 from __future__ import annotations
 
@@ -105,12 +110,23 @@ def _range(target, ex) -> float:
 
 
 def build_sim(target, raw: dict):
-    """A Simulation of ``raw`` in the target's registry (the plugin under test included)."""
+    """A slot-engine simulation of the short-form scenario ``raw`` in the target's registry
+    (the plugin under test included), its law translated into slots by the config preset."""
     from granflow.config import config_model
-    from granflow.engine.simulation import Simulation
+    from granflow.config.presets import ThirdPartyWholeLaw, slots_from_whole_law
+    from granflow.engine.slot_simulation import SlotSimulation
 
-    cfg = config_model(target.registry).model_validate(copy.deepcopy(raw))
-    return Simulation(cfg, registry=target.registry)
+    try:
+        slots = slots_from_whole_law(raw)
+    except ThirdPartyWholeLaw as exc:
+        raise LawBroken("runs on the slot engine", str(exc),
+                        {"contact_model": raw.get("contact_model")}) from None
+    except ValueError as exc:  # e.g. a third-party contact-scope damping
+        from granflow.testing.core import Skipped
+
+        raise Skipped(f"the scenario has no slot equivalent: {exc}") from None
+    cfg = config_model(target.registry).model_validate(slots)
+    return SlotSimulation(cfg, registry=target.registry)
 
 
 def transform(raw: dict, rot: float = 0.0, shift=(0.0, 0.0), mirror: bool = False,

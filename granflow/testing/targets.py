@@ -115,6 +115,13 @@ class Target:
 
     def blocked(self, chk) -> str | None:
         """Why a check cannot run because an earlier one failed (None: it can run)."""
+        if chk.id != "C1_contract" and "C1_contract" in self.failed and \
+                self.kind == "contact_model":
+            from granflow.config.presets import is_builtin_whole_law
+
+            if not is_builtin_whole_law(self.cls):
+                return ("a third-party whole-law contact model is refused (see C1_contract: "
+                        "port it to sub-model slots)")
         if chk.id.startswith(("C1", "C2", "C3", "C4")):
             return None
         if "C1_contract" in self.failed:
