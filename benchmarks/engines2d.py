@@ -40,7 +40,7 @@ def measure(engine: str, tiles: int, steps: int, warmup: int, threads: int,
     raw["threads"] = threads
     cfg = validate(raw)
     if engine == "slots" and cfg.contact is None:
-        raise SystemExit(f"the bed's config does not translate into slots: {cfg._preset_note}")
+        raise SystemExit("the bed's config does not translate into slots")
     sim = SlotSimulation(cfg) if engine == "slots" else Simulation(cfg)
     vel = sim.state.vel
     n = len(vel)

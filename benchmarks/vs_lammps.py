@@ -150,7 +150,7 @@ def worker(spec: dict) -> dict:
     cfg = validate(granflow_raw(spec["dim"], spec["tag"], spec["bed"],
                                 spec["warmup"] + spec["steps"], spec["threads"]))
     if cfg.contact is None:
-        raise SystemExit(f"the config did not translate into slots: {cfg._preset_note}")
+        raise SystemExit("the config did not translate into slots")
     sim = build_simulation(cfg)
     sim.compile()
     n = len(sim.state.P.rad)

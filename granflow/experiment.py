@@ -17,11 +17,10 @@ import numpy as np
 
 from granflow import cost
 from granflow.config.expressions import ExpressionError, evaluate
-from granflow.config.loader import dump_yaml
+from granflow.config.loader import ConfigError, dump_yaml
 from granflow.engine import health
 from granflow.engine.layout import FIX_REMOVED
 from granflow.engine.run_loop import STOP_SIGNALS, RunInterrupted
-from granflow.engine.simulation import Simulation
 from granflow.engine.slot_simulation import SlotSimulation
 from granflow.engine.threads import report_line
 from granflow.interrupt import StartInterrupted, compile_interruptibly
@@ -43,59 +42,13 @@ class CheckResult:
 
 @dataclass
 class RunResult:
-    sim: Simulation
+    sim: SlotSimulation
     measured: dict[str, float]
     checks: list[CheckResult] = field(default_factory=list)
 
     @property
     def passed(self) -> bool:
         return all(c.passed for c in self.checks)
-
-
-def contact_table(sim: Simulation) -> tuple[list[str], list[str]]:
-    """Lines describing the resolved contact parameters per material pair, and warnings."""
-    st = sim.state
-    names = sim.material_names
-    used = sorted(set(st.mat.tolist()))
-    wall_used = sorted(set(st.wmat.tolist()))
-    lines, warnings = [], []
-    m_min = {m: float(st.mass[st.mat == m].min()) for m in used}
-    count = {m: int((st.mat == m).sum()) for m in used}
-    pairs = [(a, b, False) for a in used for b in used if b > a or (b == a and count[a] > 1)]
-    pairs += [(a, w, True) for a in used for w in wall_used]
-    for a, b, wall in pairs:
-        coeff = sim.coeff["wall" if wall else "ball"][a, b]
-        mu = sim.coeff["mu"][a, b]
-        m_eff = m_min[a] if wall else m_min[a] * m_min[b] / (m_min[a] + m_min[b])
-        label = f"{names[a]} - {names[b]} (wall)" if wall else f"{names[a]} - {names[b]}"
-        lin = sim.law.linear_stiffness(coeff)
-        parts = [f"mu {mu:.4g}"]
-        tc = None
-        if lin is not None:
-            kn, ks = lin
-            parts.insert(0, f"kn {kn:.4g} N/m, ks {ks:.4g} N/m")
-            tc = math.pi * math.sqrt(m_eff / kn)
-            expected = {"e_n": 1.0, "t_c": tc} if not sim.dashpots else None
-            for cls, p in sim.dashpots:
-                parts.append(f"{cls.name}: " + ", ".join(
-                    f"{k} {v}" for k, v in p.model_dump().items() if k != "kind"))
-                if hasattr(p, "beta_n"):
-                    parts.append(f"gamma_n {2 * p.beta_n * math.sqrt(m_eff * kn):.4g} N s/m")
-                if len(sim.dashpots) == 1:
-                    expected = cls.linear_collision(p, kn, m_eff)
-            if expected:
-                tc = expected["t_c"]
-                parts.append(f"expected e_n {expected['e_n']:.5f}, t_c {tc:.4g} s")
-        else:
-            parts.insert(0, "nonlinear law")
-        if tc is not None:
-            spc = tc / sim.dt
-            parts.append(f"{spc:.0f} steps per contact (m_eff {m_eff:.4g} kg)")
-            if spc < MIN_STEPS_PER_CONTACT:
-                warnings.append(f"WARNING {label}: a contact lasts only {spc:.1f} steps "
-                                f"(< {MIN_STEPS_PER_CONTACT}); reduce dt or integration.safety")
-        lines.append(f"  {label}: " + "; ".join(parts))
-    return lines, warnings
 
 
 def slot_table(sim) -> tuple[list[str], list[str]]:
@@ -120,14 +73,10 @@ def slot_table(sim) -> tuple[list[str], list[str]]:
 
 
 def _write_walls(writer, sim) -> None:
-    st = sim.state
-    if isinstance(sim, SlotSimulation):
-        writer.wall_shapes(st.W.kind, st.W.geo, sim.wall_ids)
-    else:
-        writer.walls(st.wa, st.wb, sim.segment_wall)
+    writer.wall_shapes(sim.state.W.kind, sim.state.W.geo, sim.wall_ids)
 
 
-def derived_values(sim: Simulation) -> dict:
+def derived_values(sim: SlotSimulation) -> dict:
     st = sim.state
     return {"mass": sim.in_config_order(st.mass).tolist(),
             "inertia": sim.in_config_order(st.inertia).tolist(),
@@ -136,7 +85,7 @@ def derived_values(sim: Simulation) -> dict:
             "t_crit": sim.critical_timestep(), "time": sim.time}
 
 
-def final_state(sim: Simulation) -> dict[str, float]:
+def final_state(sim: SlotSimulation) -> dict[str, float]:
     st = sim.state
     out = {}
     dim = st.pos.shape[1]
@@ -155,7 +104,7 @@ def final_state(sim: Simulation) -> dict[str, float]:
     return out
 
 
-def evaluate_checks(sim: Simulation, measured: dict[str, float]) -> list[CheckResult]:
+def evaluate_checks(sim: SlotSimulation, measured: dict[str, float]) -> list[CheckResult]:
     names = dict(sim.cfg.as_written().model_dump(mode="json"))
     names["derived"] = derived_values(sim)
     results = []
@@ -198,7 +147,7 @@ class Progress:
         self.logged_at = self.t0
         self.logged_frac = 0.0
 
-    def __call__(self, sim: Simulation) -> None:
+    def __call__(self, sim: SlotSimulation) -> None:
         frac = sim.step / sim.n_steps
         now = time.perf_counter()
         if not self.tty:
@@ -235,19 +184,21 @@ def threads_line(sim) -> str:
     return report_line(sim.threads, parallel, getattr(sim, "thread_choice", None))
 
 
-def build_simulation(cfg, registry=None, restore=None) -> Simulation:
-    """``Simulation(cfg)`` with the checkpoint named by the config's ``start_from`` loaded and
-    passed in (the engine reads no files); ``restore``, a loaded checkpoint of this config,
-    continues that run instead. A config with ``contact`` (sub-model slots, which
-    ``granflow.config.validate`` gives every short-form config it can translate exactly) runs
-    on the slot engine (``SlotSimulation``, 2D or 3D); only a short-form config the preset
-    cannot translate (``cfg._preset_note``), or one validated with ``preset=False``, is left
-    to the whole-law engine, which is being retired."""
+def build_simulation(cfg, registry=None, restore=None) -> SlotSimulation:
+    """The slot engine (``SlotSimulation``, 2D or 3D) for ``cfg``, with the checkpoint named by
+    the config's ``start_from`` loaded and passed in (the engine reads no files); ``restore``,
+    a loaded checkpoint of this config, continues that run instead. A short-form config
+    (``contact_model:``) runs as the sub-model slots ``granflow.config.validate`` translated it
+    into; one validated with ``preset=False`` has no slots and is refused."""
+    if cfg.contact is None:
+        raise ConfigError(["contact: missing; this config gives its law only in the short form "
+                           "(`contact_model:`) and was validated with preset=False, which keeps "
+                           "it untranslated: validate it with the preset (the default) or give "
+                           "the law as sub-model slots"], "config")
     start = None
     if cfg.start_from is not None and restore is None:
         start = checkpoint.load(cfg.start_from.checkpoint)
-    engine = SlotSimulation if cfg.contact is not None else Simulation
-    return engine(cfg, registry=registry, restore=restore, start=start)
+    return SlotSimulation(cfg, registry=registry, restore=restore, start=start)
 
 
 def run_experiment(cfg, out_path: str | Path | None = None, echo=print,
@@ -333,9 +284,8 @@ def _run(cfg, out_path, echo, progress, resume, confirm=None) -> RunResult:
                                                        f"t = {sim.time:.6g} s)" if resume else ""))
     if not out_path:
         echo("  no output file: nothing is saved (give -o OUT.h5, or output.path in the config)")
-    slots = isinstance(sim, SlotSimulation)
-    nw = len(st.W.kind) if slots else len(st.wa)
-    walls = f"{nw} wall{'s' if nw != 1 else ''}" if slots else f"{nw} wall segments"
+    nw = len(st.W.kind)
+    walls = f"{nw} wall{'s' if nw != 1 else ''}"
     echo(f"  {len(st.pos)} particles, {walls}; kernel {sim.selection.describe()}")
     if sim.generation is not None:
         echo(f"  generated: {sim.generation.summary()}")
@@ -345,10 +295,10 @@ def _run(cfg, out_path, echo, progress, resume, confirm=None) -> RunResult:
              f"{'as saved' if sim.adopted_walls else 'from this config (segments differ)'}")
     t_crit = sim.critical_timestep()
     how = "fixed" if cfg.integration.dt != "auto" else f"auto = {cfg.integration.safety} x t_crit"
-    crit = "smallest sub-model dt hint" if slots else "t_crit = sqrt(m_min/k)"
+    crit = "smallest sub-model dt hint"
     echo(f"  dt {sim.dt:.4g} s ({how}; {crit} = {t_crit:.4g} s), "
          f"{sim.n_steps} steps = {sim.n_steps * sim.dt:.5g} s")
-    lines, warnings = slot_table(sim) if slots else contact_table(sim)
+    lines, warnings = slot_table(sim)
     unstable = health.check_timestep(sim)  # a dt above the stability limit, unless forced
     warnings += [unstable] if unstable else []
     echo("  resolved contact parameters (worst case: lightest particles):")
@@ -389,7 +339,7 @@ def _run(cfg, out_path, echo, progress, resume, confirm=None) -> RunResult:
 
     timing = RunTiming()
 
-    def save_checkpoint(s: Simulation, finished: bool = False) -> None:
+    def save_checkpoint(s: SlotSimulation, finished: bool = False) -> None:
         if ckpt_path is None:
             return
         with timing.output_time():

@@ -51,18 +51,14 @@ class Network:
 
 
 def state_walls(sim) -> WallSegments:
-    """The wall segments present now (removed walls left out) of a 2D run on either engine:
-    the whole-law engine's ``wa``/``wb``/``wact`` with ``segment_wall``, the slot engine's wall
-    rows ``W.geo`` (a at columns 0:2, b at 3:5) with ``wall_ids``. Moving walls are where the
+    """The wall segments present now (removed walls left out) of a 2D run: the wall rows
+    ``W.geo`` (a at columns 0:2, b at 3:5) with ``wall_ids``. Moving walls are where the
     engine has them at this instant."""
     st = sim.state
-    W = st.__dict__.get("W")
-    if W is None:
-        a, b, act, ids = st.wa, st.wb, st.wact, sim.segment_wall
-    else:
-        if st.pos.shape[1] != 2:
-            raise ValueError("state_walls: 2D runs only (3D walls are not segments)")
-        a, b, act, ids = W.geo[:, 0:2], W.geo[:, 3:5], W.act, sim.wall_ids
+    if st.pos.shape[1] != 2:
+        raise ValueError("state_walls: 2D runs only (3D walls are not segments)")
+    W = st.W
+    a, b, act, ids = W.geo[:, 0:2], W.geo[:, 3:5], W.act, sim.wall_ids
     keep = np.flatnonzero(np.asarray(act) != 0)
     return WallSegments(np.array(a[keep], float), np.array(b[keep], float),
                         tuple(ids[k] for k in keep))

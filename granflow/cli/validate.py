@@ -40,12 +40,8 @@ def main(args) -> int:
 
 
 def _contact(cfg) -> str:
-    """The contact law in words: a whole law's kind (and the slots it runs as, or why it runs
-    on the whole-law engine), or the filled sub-model slots."""
-    if cfg.contact_model is not None:
-        why = cfg._preset_note
-        return f"contact model '{cfg.contact_model.kind}'" + (
-            f"; on the whole-law engine: {why}" if why else "")
+    """The contact law in words: the filled sub-model slots (and the short form they were
+    written as)."""
     from granflow.abi import SLOTS
 
     slots = [f"{s} '{getattr(cfg.contact, s).kind}'" for s in SLOTS

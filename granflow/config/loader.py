@@ -397,12 +397,11 @@ def validate(raw: dict, source: str = "config", preset: bool = True):
 
     A 2D config that gives its law in the short form (``contact_model:`` + ``damping:``) is
     checked as written, then, with ``preset``, translated into sub-model slots
-    (``granflow.config.presets``) where the translation is exact: the slot config is returned
-    and keeps the written one (``cfg.as_written()``). A third-party whole law, or a built-in
-    one with an option the slots cannot reproduce, is refused (ConfigError saying how to port
-    it or what to write instead: no engine runs a whole law). Where the translation is not
-    exact otherwise, the written config is returned, to run on the whole-law engine, with the
-    reason in ``cfg._preset_note``."""
+    (``granflow.config.presets``): the slot config is returned and keeps the written one
+    (``cfg.as_written()``). The translation is exact or refused: a third-party whole law, an
+    option the slots cannot reproduce, or a translation that is not a valid slot config raises
+    ConfigError saying why and what to write instead (the slot engine is the only engine).
+    ``preset=False`` returns the written form unchanged, for inspection: no engine runs it."""
     cfg = _validate(raw, source)
     if not preset or cfg.contact_model is None:
         return cfg
@@ -410,19 +409,16 @@ def validate(raw: dict, source: str = "config", preset: bool = True):
 
     try:
         translated = slots_from_whole_law(raw)
-    except (ThirdPartyWholeLaw, NoSlotEquivalent) as exc:  # no engine runs it: refused
+    except (ThirdPartyWholeLaw, NoSlotEquivalent, ValueError) as exc:  # no engine runs it
         raise ConfigError([str(exc)], source) from None
-    except ValueError as exc:
-        cfg._preset_note = str(exc)
-        return cfg
     try:
         # the cross-section checks (overlaps, placement, check expressions) were made on the
         # written form: the translation changes neither bodies nor walls nor checks
         slots = _validate(translated, source, cross_checks=False)
     except ConfigError as exc:
-        cfg._preset_note = ("its translation into slots is not valid: "
-                            + "; ".join(exc.problems))
-        return cfg
+        raise ConfigError(["contact_model: its translation into sub-model slots is not a valid "
+                           "config (write the law as `contact:` slots): " + problem
+                           for problem in exc.problems], source) from None
     slots._written_as = cfg
     return slots
 

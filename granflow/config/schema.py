@@ -379,10 +379,8 @@ def _build(registry: Registry) -> type[BaseModel]:
         checks: list[Check] = Field(default_factory=list)
 
         # a config written with the short form `contact_model:` and run as slots keeps the
-        # config as written here (check expressions and the whole-law engine read it), and a
-        # short-form config that stays on the whole-law engine keeps why (loader.validate)
+        # config as written here (check expressions read it; loader.validate)
         _written_as: Any = PrivateAttr(None)
-        _preset_note: str | None = PrivateAttr(None)
 
         def as_written(self):
             """The config as the user wrote it: the whole-law form of a config translated

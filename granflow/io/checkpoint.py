@@ -36,8 +36,6 @@ from granflow.io import plain
 
 FORMAT = 2
 READABLE_FORMATS = (1, 2)  # 1: pickled diagnostics' state, read for start_from only
-_PAIR_KEEP = ("i", "j", "sh", "act", "hist", "t0", "tf")
-_WPAIR_KEEP = ("i", "w", "act", "hist", "t0", "tf")
 
 
 class CheckpointError(ValueError):
@@ -129,12 +127,10 @@ def _write(sim, tmp: Path, finished: bool, output, run_id: str) -> None:
         a["run_id"] = run_id  # the output file's run_id attribute: which run it belongs to
         a["kernel"] = sim.selection.describe()
         a["material_names"] = json.dumps(sim.material_names)
-        slots = not hasattr(sim, "law")  # the slot engine (contact: sub-model slots)
-        a["engine"] = "slots" if slots else "whole-law"
-        a["segment_wall"] = json.dumps(sim.wall_ids if slots else sim.segment_wall)
-        history = sim.history_columns if slots else sim.law.history
-        a["history"] = json.dumps([h.name for h in history])
-        a["contact_model"] = sim.selection.describe() if slots else sim.law.name
+        a["engine"] = "slots"  # checkpoints of the retired whole-law engine say "whole-law"
+        a["segment_wall"] = json.dumps(sim.wall_ids)
+        a["history"] = json.dumps([h.name for h in sim.history_columns])
+        a["contact_model"] = sim.selection.describe()
         a["python"] = json.dumps({
             "started": sim.started, "next_sample": sim.next_sample, "resorts": sim.resorts,
             "stop_reason": sim.stop_reason, "wall_seconds": sim.wall_seconds,
@@ -250,14 +246,14 @@ def adopt(sim, saved: Saved, full: bool) -> None:
     the walls' positions and their contacts.
     """
     st = sim.state
-    slots = not hasattr(sim, "law")
     saved_slots = saved.meta.get("engine", "whole-law") == "slots"
-    if slots and not saved_slots and not full:  # an older run's state: particles and walls
+    if not saved_slots and not full:  # an older run's state: particles and walls
         _adopt_slots(sim, saved)
         return
-    if saved_slots != slots:
-        raise CheckpointError(f"{saved.path}: saved by the {saved.meta.get('engine', 'whole-law')}"
-                              " engine; this config runs on the other one")
+    if not saved_slots:
+        raise CheckpointError(f"{saved.path}: saved by the whole-law engine, which granflow no "
+                              "longer has, so the run cannot be resumed; a config's start_from "
+                              "can still start a new run from its particles and contacts")
     if full:
         for name, v in saved.state.items():
             cur = getattr(st, name, None)
@@ -304,35 +300,7 @@ def adopt(sim, saved: Saved, full: bool) -> None:
         return
     sim.ids = np.array(saved.ids)
     sim.slot_of = np.array(saved.slot_of)
-    if slots:
-        _adopt_slots(sim, saved)
-        return
-    same_law = (saved.meta["contact_model"] == sim.law.name
-                and json.loads(saved.meta["history"]) == [h.name for h in sim.law.history]
-                and saved.state["pairs"]["hist"].shape[1] == st.pairs["hist"].shape[1])
-    sim.adopted_contacts = same_law
-    if same_law:
-        _take_pairs(st, "pairs", "spairs", saved.state["pairs"], _PAIR_KEEP)
-        st.pf = np.zeros((len(st.pairs["i"]), st.pf.shape[1]))
-        st.jlist = np.zeros(len(st.pairs["i"]), np.int64)
-        st.sim_i[I_NPAIRS] = saved.state["sim_i"][I_NPAIRS]
-    same_walls = json.loads(saved.meta["segment_wall"]) == sim.segment_wall
-    sim.adopted_walls = same_walls
-    if same_walls:
-        st.wa[:] = saved.state["wa"]
-        st.wb[:] = saved.state["wb"]
-        if same_law:
-            _take_pairs(st, "wpairs", "swpairs", saved.state["wpairs"], _WPAIR_KEEP)
-            st.wf = np.zeros((len(st.wpairs["i"]), 2))
-            st.sim_i[I_NWPAIRS] = saved.state["sim_i"][I_NWPAIRS]
-    if sim.cfg.start_from.time == "continue":
-        st.sim_f[F_T] = saved.state["sim_f"][F_T]
-    else:  # contact creation times restart with the clock
-        for buf in (st.pairs, st.wpairs):
-            buf["t0"][:] = 0.0
-            buf["tf"][:] = 0.0
-    st.sim_i[I_STEP] = 0
-    st.sim_i[I_REBUILD] = 1
+    _adopt_slots(sim, saved)
 
 
 _GROWABLE = {"events", "cell_head", "pf", "wf", "jlist"}
@@ -469,16 +437,3 @@ def _slot_buffer(cur, saved: dict, keep: tuple[str, ...]):
         for k, a in cur._asdict().items()})
 
 
-def _take_pairs(st, name: str, scratch: str, saved: dict, keep: tuple[str, ...]) -> None:
-    """Replace a contact buffer by the saved one (its capacity), keeping this run's widths of
-    the stored-force and normal columns (they depend on the kernel's capabilities)."""
-    cur = getattr(st, name)
-    cap = len(saved["i"])
-    new = {}
-    for k, a in cur.items():
-        if k in keep:
-            new[k] = np.array(saved[k])
-        else:
-            new[k] = np.zeros((cap, *a.shape[1:]), a.dtype)
-    setattr(st, name, new)
-    setattr(st, scratch, {k: np.zeros_like(a) for k, a in new.items()})

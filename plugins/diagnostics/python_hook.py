@@ -129,13 +129,19 @@ class StateView:
 
     @property
     def walls(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Per wall id: (its points (m), its velocity (m/s)). 2D: the polyline's points
+        (P, 2); 3D: the geometry rows of its pieces (engine/constants.py WALL_* columns)."""
         st = self._sim.state
+        dim = st.pos.shape[1]
         out: dict[str, tuple] = {}
-        for k, wid in enumerate(self._sim.segment_wall):
-            pts, vel = out.get(wid, ([], st.wvel[k].copy()))
-            if not pts:
-                pts.append(st.wa[k].copy())
-            pts.append(st.wb[k].copy())
+        for k, wid in enumerate(self._sim.wall_ids):
+            pts, vel = out.get(wid, ([], st.W.vel[k, :dim].copy()))
+            if dim == 2:
+                if not pts:
+                    pts.append(st.W.geo[k, 0:2].copy())
+                pts.append(st.W.geo[k, 3:5].copy())
+            else:
+                pts.append(st.W.geo[k].copy())
             out[wid] = (pts, vel)
         return {w: (np.array(p), v) for w, (p, v) in out.items()}
 

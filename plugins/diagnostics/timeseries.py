@@ -22,7 +22,6 @@ from granflow.plugin_api import Diagnostic
 _PARTICLE = {"x": ("pos", 0), "y": ("pos", 1), "vx": ("vel", 0), "vy": ("vel", 1),
              "spin": ("omg", None), "fx": ("frc", 0), "fy": ("frc", 1), "torque": ("trq", None),
              "z": ("pos", 2), "vz": ("vel", 2), "fz": ("frc", 2)}  # z, vz, fz: 3D
-_WALL = {"x": ("wa", 0), "y": ("wa", 1), "vx": ("wvel", 0), "vy": ("wvel", 1)}
 # the slot engine's walls (bundle W): geometry row's first point, velocity, force on the wall
 _SLOT_WALL = {"x": ("geo", 0), "y": ("geo", 1), "z": ("geo", 2), "vx": ("vel", 0),
               "vy": ("vel", 1), "vz": ("vel", 2), "fx": ("frc", 0), "fy": ("frc", 1),
@@ -91,17 +90,7 @@ class TimeSeries(Diagnostic):
                 return lambda: float(getattr(st, arr)[sim.slot(idx)])
             return lambda: float(getattr(st, arr)[sim.slot(idx), col])
         wid = parts[1]
-        if not hasattr(sim, "segment_wall"):  # the slot engine: rows of bundle W
-            return TimeSeries._slot_wall_getter(q, sim, wid, parts[2])
-        if parts[2] not in _WALL:
-            raise ValueError(f"timeseries quantity '{q}': the whole-law engine records "
-                             f"wall.<id>.<{'|'.join(_WALL)}> (the slot engine also z, vz, fx, "
-                             "fy, fz)")
-        if wid not in sim.segment_wall:
-            raise ValueError(f"timeseries quantity '{q}': unknown wall '{wid}'")
-        seg = sim.segment_wall.index(wid)
-        arr, col = _WALL[parts[2]]
-        return lambda: float(getattr(st, arr)[seg, col])
+        return TimeSeries._slot_wall_getter(q, sim, wid, parts[2])
 
     @staticmethod
     def _slot_wall_getter(q, sim, wid, what):
