@@ -145,7 +145,7 @@ class Simulation:
         second); it may read anything here, and returning ``False`` pauses the run (the
         state is complete: ``run`` again continues). ``progress`` prints a progress line to
         stderr every second. Ctrl-C (a notebook's interrupt) stops between two chunks with
-        ``granflow.engine.simulation.RunInterrupted``; the state is then complete too.
+        ``granflow.engine.run_loop.RunInterrupted``; the state is then complete too.
         Returns the simulation, so calls chain."""
         if self._finished:
             raise RuntimeError("this simulation is finished (finish() was called); build a new "
@@ -309,12 +309,7 @@ class Simulation:
 
     # -- contacts and walls (slot engine) ------------------------------------------------------
     def _slot_state(self, what: str):
-        st = self.engine.state
-        if "W" not in st.__dict__:
-            raise NotImplementedError(
-                f"{what} are read on the slot engine (a config with a contact: section); this "
-                "config runs on the whole-law engine (contact_model:)")
-        return st
+        return self.engine.state
 
     @property
     def wall_ids(self) -> list[str]:

@@ -68,7 +68,7 @@ CF_F = 9
 N_CF_PAIR = 12
 N_CF_WALL = 12
 
-# energy accumulators (J): works reported time-centred (acc - last/2), as in engine/energy.py
+# energy accumulators (J): works reported time-centred (acc - last/2), as in engine/step.py
 E_GRAVITY = 0
 E_WALLS = 1
 E_CONSTRAINT = 2

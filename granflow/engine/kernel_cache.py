@@ -54,7 +54,7 @@ def _engine_files() -> list[Path]:
 
 
 def sanitise_engine_cache() -> None:
-    """The engine's big fixed functions (neighbour rebuild, CSR index, energy pass) use
+    """The engine's fixed functions (neighbour rebuild, energy pass, step loop, wall geometry) use
     numba's own cache, which only notices edits to their own file. When any engine file has
     changed since the last kernel build, their cache entries are flushed, so no stale machine
     code survives an edit of a helper module (layout constants, geometry)."""
@@ -63,15 +63,14 @@ def sanitise_engine_cache() -> None:
         h.update(p.name.encode())
         h.update(p.read_bytes())
     digest = h.hexdigest()
-    from granflow.engine import energy, frame, loop, mesh_merge, neighbours, step, verlet, walls
+    from granflow.engine import frame, loop, mesh_merge, step, verlet, walls
 
-    cached = (neighbours.rebuild, neighbours.build_csr, energy.energy_pass, verlet.rebuild,
-              step.energy_pass, step.remove_walls, walls.wall_normal, walls.image_point,
-              walls.translate, walls.closest_on_triangle, mesh_merge.block_end,
-              mesh_merge.merge_triangle_contacts, frame.tangent_basis, frame.kinematics, frame.slot_torque,
-              loop.run_chunk, loop.n_chunks, loop.blocks, loop.pair_blocks, loop.wall_blocks,
-              loop.particle_blocks,
-              loop.pair_phase, loop.wall_phase, loop.particle_phase)
+    cached = (verlet.rebuild, step.energy_pass, step.remove_walls, walls.wall_normal,
+              walls.image_point, walls.translate, walls.closest_on_triangle,
+              mesh_merge.block_end, mesh_merge.merge_triangle_contacts, frame.tangent_basis,
+              frame.kinematics, frame.slot_torque, loop.run_chunk, loop.n_chunks, loop.blocks,
+              loop.pair_blocks, loop.wall_blocks, loop.particle_blocks, loop.pair_phase,
+              loop.wall_phase, loop.particle_phase)
     stamp = Path(cached[0]._cache.cache_path) / "granflow-engine-sources.sha256"
     if stamp.exists() and stamp.read_text() == digest:
         return

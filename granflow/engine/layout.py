@@ -97,7 +97,7 @@ EV_WJX = 21
 EV_WJY = 22
 N_EV = 23
 
-# energy terms: accumulated work (J); report acc - last/2 (time-centred), see engine/energy.py
+# energy terms: accumulated work (J); report acc - last/2 (time-centred), see engine/step.py
 E_GRAVITY = 0      # work done by gravity
 E_WALLS = 1        # work done by walls on particles
 E_CONSTRAINT = 2   # work done by velocity constraints (fixed components)

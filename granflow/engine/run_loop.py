@@ -1,12 +1,11 @@
-"""The run loop shared by both engines: chunks of kernel steps between diagnostic samples,
-progress, checkpoints, Ctrl-C / SIGTERM / SIGHUP, and the health monitor's checks; with the
-helpers both engines build on (step count, masses and inertias, particle order).
+"""The run loop: chunks of kernel steps between diagnostic samples, progress, checkpoints,
+Ctrl-C / SIGTERM / SIGHUP, and the health monitor's checks; with the helpers the engine builds
+on (step count, masses and inertias, particle order).
 
 ``RunLoop`` is a mix-in: an engine class provides ``compile()``, ``advance(n)``,
 ``drain_events()``, ``resort()``, ``state`` (with ``pos``), ``diagnostics``, ``n_steps``,
 ``step``, ``time``, ``slot_of``, ``next_sample``, ``started`` and ``stop_reason``
-(``granflow.engine.slot_simulation.SlotSimulation``, and the whole-law
-``granflow.engine.simulation.Simulation`` until it is retired).
+(``granflow.engine.slot_simulation.SlotSimulation``).
 """
 from __future__ import annotations
 

@@ -33,7 +33,7 @@ def _mid_contact_velocity(P, i, n, li):
 @njit(cache=True, error_model="numpy")
 def energy_pass(P, W, pairs, wpairs, S, dt):
     """Energy bookkeeping after a step (PFC ``trace energy``): kinetic energy and works at the
-    force time, time-centred from the half-step velocities (see engine/energy.py)."""
+    force time, time-centred from the half-step velocities (docs/physics.md, energy bookkeeping)."""
     f = S.f
     iv = S.i
     kin = 0.0

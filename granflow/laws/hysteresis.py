@@ -1,6 +1,6 @@
 """Energy bookkeeping for normal laws that dissipate without a dashpot (hysteretic, plastic).
 
-The engine's energy balance (granflow/engine/energy.py) knows the strain energy a contact model
+The engine's energy balance (granflow/engine/step.py, energy_pass) knows the strain energy a contact model
 reports and the dissipation of slip, dashpots and local damping. A hysteretic normal law loses
 energy on its loading branch, and the plugin contract has no channel for that loss. The models
 built on this helper therefore book it themselves, per step, as

@@ -408,14 +408,11 @@ def _warm(cfg, echo) -> None:
 
 def warm_key(cfg, version: str) -> str:
     """What decides a config's kernel, as text: its plugin kinds, and the engine's switches (the
-    whole-law engine's rolling resistance; the slot engine's dimension and contact options)."""
+    dimension and contact options)."""
     dump = cfg.model_dump(mode="json")
     kinds = sorted(_kinds(dump))
-    if cfg.contact_model is not None:
-        switches: Any = cfg.contact_model.rolling_friction > 0
-    else:
-        switches = [cfg.dimension, {k: v for k, v in (dump.get("contact") or {}).items()
-                                    if isinstance(v, str)}]
+    switches = [cfg.dimension, {k: v for k, v in (dump.get("contact") or {}).items()
+                                if isinstance(v, str)}]
     return json.dumps([kinds, switches, version])
 
 

@@ -68,9 +68,7 @@ class Snapshots(Diagnostic):
     def walls(self, sim):
         """(points, cells, row) of the walls present now (see granflow/io/wall_mesh.py)."""
         st = sim.state
-        W = st.__dict__.get("W")
-        if W is None:  # the whole-law engine: segments
-            return wall_mesh.segment_cells(st.wa, st.wb, st.wact)
+        W = st.W
         dim = st.pos.shape[1]
         if dim == 3 and self.wall_extent is None:
             centre, half = wall_mesh.drawing_extent(
