@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from granflow.engine.simulation import Simulation
+from granflow.experiment import build_simulation
 from tests.conftest import build, two_balls
 
 CASES = {
@@ -20,7 +20,7 @@ def _drift(dt, **kw):
     raw = two_balls(dt=dt, duration=6e-4, diagnostics=[{"kind": "energy", "every_steps": 1}], **kw)
     if kw.get("friction"):
         raw["damping"][0]["beta_s"] = 0.2 if kw.get("beta_n") else 0.0
-    sim = Simulation(build(raw))
+    sim = build_simulation(build(raw))
     sim.run()
     err, scale = sim.diagnostics[0].balance_error()
     return err / scale, sim
@@ -49,7 +49,7 @@ def test_momentum_conserved_to_round_off(y1):
     raw = two_balls(dt=1e-6, duration=6e-4, friction=0.5, y1=y1, spin_fixed=False, beta_n=0.2)
     raw["particles"][1]["radius"] = 0.3  # unequal masses
     raw["particles"][1]["x"] = raw["particles"][0]["x"] + (0.801**2 - y1**2) ** 0.5
-    sim = Simulation(build(raw))
+    sim = build_simulation(build(raw))
     st = sim.state
     p0 = (st.mass[:, None] * st.vel).sum(axis=0)
     sim.run()
@@ -74,7 +74,7 @@ def test_energy_closes_with_walls_and_gravity():
         "integration": {"dt": 2e-6, "duration": 0.1},
         "diagnostics": [{"kind": "energy", "every_steps": 10}],
     }
-    sim = Simulation(build(raw))
+    sim = build_simulation(build(raw))
     sim.run()
     e = sim.energies()
     err, scale = sim.diagnostics[0].balance_error()

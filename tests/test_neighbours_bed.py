@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 from granflow_plugins.diagnostics.energy import TERMS
 
-from granflow.engine.layout import I_NPAIRS, I_NREBUILDS, I_NWPAIRS
-from granflow.engine.simulation import Simulation
+from granflow.engine.constants import I_NPAIRS, I_NREBUILDS, I_NWPAIRS
+from granflow.engine.slot_simulation import SlotSimulation
+from granflow.experiment import build_simulation
 from tests.conftest import build
 
 
@@ -60,7 +61,7 @@ def brute_force_contacts(pos, rad, wa, wb, period_x):
 @pytest.mark.parametrize("periodic", [False, True])
 def test_neighbour_search_matches_brute_force_every_step(periodic):
     cfg = build(bed_config(n=240, periodic=periodic, duration=0.2))
-    sim = Simulation(cfg)
+    sim = build_simulation(cfg)
     st = sim.state
     width = 0.2 if periodic else 0.0
     sim.advance(sim.n_steps // 2)  # the bed has fallen and is compacting
@@ -70,10 +71,10 @@ def test_neighbour_search_matches_brute_force_every_step(periodic):
         sim.advance(1)
         n, nw = st.sim_i[I_NPAIRS], st.sim_i[I_NWPAIRS]
         p = st.pairs
-        found = {(int(a), int(b)) for a, b, act in zip(p["i"][:n], p["j"][:n], p["act"][:n],
+        found = {(int(a), int(b)) for a, b, act in zip(p.i[:n], p.j[:n], p.act[:n],
                                                        strict=True) if act}
         q = st.wpairs
-        found_w = {(int(a), int(b)) for a, b, act in zip(q["i"][:nw], q["w"][:nw], q["act"][:nw],
+        found_w = {(int(a), int(b)) for a, b, act in zip(q.i[:nw], q.w[:nw], q.act[:nw],
                                                          strict=True) if act}
         balls, walls = brute_force_contacts(pos, st.rad, wa, wb, width)
         assert found == balls, (sim.step, found ^ balls)
@@ -86,7 +87,7 @@ def test_settling_bed_never_gains_energy():
     raw = bed_config(n=300, duration=0.3)
     raw["integration"]["safety"] = 0.1  # ~30 steps per contact
     cfg = build(raw)
-    sim = Simulation(cfg)
+    sim = build_simulation(cfg)
     sim.run()
     diag = sim.diagnostics[0]
     a = np.array(diag.rows)
@@ -113,11 +114,11 @@ def test_results_independent_of_thread_count():
         raw = bed_config(n=300, duration=0.05)
         raw["threads"] = threads
         raw["diagnostics"] = []
-        sim = Simulation(build(raw))
+        sim = build_simulation(build(raw))
         sim.run()
         st = sim.state
         runs.append((st.pos.copy(), st.vel.copy(), st.omg.copy(),
-                     st.pairs["hist"][: st.sim_i[I_NPAIRS]].copy()))
+                     st.pairs.hist[: st.sim_i[I_NPAIRS]].copy()))
     for a, b in zip(*runs, strict=True):
         assert np.array_equal(a, b)
 
@@ -135,9 +136,9 @@ def test_resort_keeps_the_physics_and_the_particle_numbers(monkeypatch, rolling)
                            "quantities": ["particle.7.x", "particle.7.vy"]}]
     finals = []
     for resort in (True, False):
-        monkeypatch.setattr(Simulation, "RESORT_BELOW", 1000 if resort else 10**9)
-        monkeypatch.setattr(Simulation, "RESORT_EVERY", 5)
-        sim = Simulation(build(raw))
+        monkeypatch.setattr(SlotSimulation, "RESORT_BELOW", 1000 if resort else 10**9)
+        monkeypatch.setattr(SlotSimulation, "RESORT_EVERY", 5)
+        sim = build_simulation(build(raw))
         sim.run()
         assert (sim.resorts > 1) == resort
         finals.append((sim.in_config_order(sim.state.pos), np.array(sim.diagnostics[0].rows)))

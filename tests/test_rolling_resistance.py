@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from granflow.engine.simulation import Simulation
+from granflow.experiment import build_simulation
 from tests.conftest import build
 
 G, R, V0, MU_R = 10.0, 0.01, 0.1, 0.1
@@ -34,7 +34,7 @@ def rolling_disk(mu_r: float, model: dict | None = None, material: dict | None =
 def test_rolling_disk_decelerates_as_closed_form():
     # rolling without slip under a fully mobilised resistance torque mu_r R m g:
     # (m + I/R^2) dv/dt = -mu_r m g  ->  dv/dt = -mu_r g / (1 + 2/5) for sphere inertia
-    sim = Simulation(build(rolling_disk(MU_R)))
+    sim = build_simulation(build(rolling_disk(MU_R)))
     sim.run()
     ts = sim.diagnostics[0]
     t = np.array(ts.t)
@@ -51,8 +51,8 @@ def test_rolling_disk_decelerates_as_closed_form():
 
 
 def test_off_by_default_the_disk_keeps_rolling():
-    sim = Simulation(build(rolling_disk(0.0)))
-    assert not sim.selection.rolling
+    sim = build_simulation(build(rolling_disk(0.0)))
+    assert "rolling" not in sim.selection.submodels
     sim.run()
     v = np.array(sim.diagnostics[0].rows)[:, 0]
     assert np.all(np.abs(v - V0) < 1e-3 * V0)
@@ -67,7 +67,7 @@ def test_rolling_resistance_works_for_other_contact_models(model, material):
         cfg = build(raw)
     except Exception as exc:  # noqa: BLE001 - the model's material keys may differ
         pytest.skip(f"model parameters differ: {exc}")
-    sim = Simulation(cfg)
+    sim = build_simulation(cfg)
     sim.run()
     v = np.array(sim.diagnostics[0].rows)[:, 0]
     assert v[-1] < 0.1 * V0  # stopped by rolling resistance

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from granflow.engine.simulation import Simulation
+from granflow.experiment import build_simulation
 from tests.conftest import build
 
 
@@ -34,7 +34,7 @@ def test_sinusoidal_wall_moves_as_formula(amp):
     f = 50.0
     raw = resting_ball(wall_drivers=[{"kind": "sinusoidal", "walls": ["insert"], "frequency": f,
                                       "start": 0.01, **amp}])
-    sim = Simulation(build(raw))
+    sim = build_simulation(build(raw))
     sim.run()
     ts = sim.diagnostics[0]
     t = np.array(ts.t)
@@ -54,7 +54,7 @@ def test_sinusoidal_wall_moves_as_formula(amp):
 def test_constant_driver_window():
     raw = resting_ball(wall_drivers=[{"kind": "constant", "walls": ["insert"],
                                       "velocity": [0.1, 0.0], "start": 0.02, "stop": 0.05}])
-    sim = Simulation(build(raw))
+    sim = build_simulation(build(raw))
     sim.run()
     assert sim.state.wa[1, 0] == pytest.approx(0.2 + 0.1 * 0.03, rel=1e-9)
 
@@ -62,7 +62,7 @@ def test_constant_driver_window():
 def test_wall_removal_at_time_releases_the_ball():
     raw = resting_ball()
     raw["walls"][0]["remove_at"] = 0.05
-    sim = Simulation(build(raw))
+    sim = build_simulation(build(raw))
     sim.run()
     ts = np.array(sim.diagnostics[0].rows)
     t = np.array(sim.diagnostics[0].t)

@@ -87,6 +87,8 @@ class TimeSeries(Diagnostic):
             if (col or 0) >= width or col is None and width > 1:
                 raise ValueError(f"timeseries quantity '{q}': not defined in this run's "
                                  f"dimension (particle '{arr}' has {width} component(s))")
+            if col is None and getattr(st, arr).ndim > 1:
+                col = 0  # the slot engine's 2D spin and torque: arrays of one column
             if col is None:
                 return lambda: float(getattr(st, arr)[sim.slot(idx)])
             return lambda: float(getattr(st, arr)[sim.slot(idx), col])

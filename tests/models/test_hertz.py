@@ -8,7 +8,7 @@ import pytest
 from granflow_plugins.contact import hertz
 
 from granflow.analysis.analytic import hertz_contact_time, pfc_hertz_constants, reduced_mass
-from granflow.engine.simulation import Simulation
+from granflow.experiment import build_simulation
 from tests.models.builders import build, pair, record
 
 G, NU = 1e9, 0.3
@@ -16,7 +16,7 @@ G, NU = 1e9, 0.3
 
 @pytest.mark.parametrize("r2", [0.5, 0.3])
 def test_undamped_restitution_and_contact_time(r2):
-    sim = Simulation(build(pair("hertz", r2=r2, dt=5e-7)))
+    sim = build_simulation(build(pair("hertz", r2=r2, dt=5e-7)))
     sim.run()
     rec = record(sim)
     m = reduced_mass(*sim.state.mass)
@@ -32,7 +32,7 @@ def test_ball_wall_uses_ball_radius():
     raw["particles"] = [dict(raw["particles"][0], x=-0.5005, y=0.0)]
     raw["materials"]["wall"] = {"shear_modulus": 1.0, "poisson_ratio": 0.0}  # ignored: rigid wall
     raw["walls"] = [{"id": "w", "points": [[0.0, -2.0], [0.0, 2.0]], "material": "wall"}]
-    sim = Simulation(build(raw))
+    sim = build_simulation(build(raw))
     sim.run()
     rec = record(sim)
     c = pfc_hertz_constants(G, NU, 0.5)  # R~ = R_ball for ball-wall

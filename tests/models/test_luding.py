@@ -15,8 +15,8 @@ from granflow.analysis.analytic import (
     luding_points,
     reduced_mass,
 )
-from granflow.engine.layout import F_GY
-from granflow.engine.simulation import Simulation
+from granflow.engine.constants import F_GY
+from granflow.experiment import build_simulation
 from tests.models.builders import build, pair, record
 
 K1, K2, KC = 1e6, 5e6, 1e6  # contact values
@@ -113,12 +113,12 @@ def _wall_rig(mat, f0=0.0, amp=1e-4, freq=5.0, dt=1e-5):
 @pytest.mark.parametrize("f0", [0.0, 20.0])
 def test_pressed_then_pulled_apart_needs_the_predicted_pull_off_force(f0):
     mat = {"friction": 0.0, "k1": 2e6, "k2": 1e7, "kc": 2e6, "ks": 0.0}  # contact: half
-    sim = Simulation(build(_wall_rig(mat, f0)))
+    sim = build_simulation(build(_wall_rig(mat, f0)))
     forces, active = [], []
     for _ in range(sim.n_steps):
         sim.advance(1)
         forces.append(sim.state.frc[0, 1])  # the contact force on the fixed ball
-        active.append(bool(sim.state.wpairs["act"][:1].any()))
+        active.append(bool(sim.state.wpairs.act[:1].any()))
     forces = np.array(forces)
     p = luding_points(1e6, 5e6, 1e6, 1e-4, f0)
     assert forces.max() == pytest.approx(p["f_max"], rel=0.01)
@@ -139,11 +139,12 @@ def _hanging(g_pull_fraction, f0=0.0):
         "damping": [{"kind": "local", "alpha": 0.7}],
         "integration": {"dt": 1e-5, "steps": 10**6},
     }
-    sim = Simulation(build(raw))
+    sim = build_simulation(build(raw))
     st = sim.state
+    dmax_col = [h.name for h in sim.history_columns].index("delta_max")  # the normal slot's
     sim.advance(5000)  # settle under the preload
     assert abs(st.vel[0, 1]) < 1e-4
-    dmax = float(st.wpairs["hist"][0, lu.H_DMAX])
+    dmax = float(st.wpairs.hist[0, dmax_col])
     m = float(st.mass[0])
     f_pull = luding_points(1e5, 5e5, 1e5, dmax, f0)["f_pull"]
     target = g_pull_fraction * f_pull / m
@@ -151,7 +152,7 @@ def _hanging(g_pull_fraction, f0=0.0):
         st.sim_f[F_GY] = g
         sim.advance(100)
     sim.advance(3000)
-    return bool(st.wpairs["act"][0]), float(st.vel[0, 1]), float(st.wpairs["hist"][0, lu.H_DMAX])
+    return bool(st.wpairs.act[0]), float(st.vel[0, 1]), float(st.wpairs.hist[0, dmax_col])
 
 
 @pytest.mark.parametrize("f0", [0.0, 0.5])
@@ -171,12 +172,12 @@ def test_slow_collisions_stick_fast_ones_rebound(factor):
     m = reduced_mass(*(2 * [4 / 3 * math.pi * 0.125]))
     v_stick = luding_collision(5e7, 1e8, 1e7, m, 10.0, f0)["v_stick"]
     v = factor * v_stick
-    sim = Simulation(build(pair("luding", material=V_STICK_MAT, options={"f0": f0},
+    sim = build_simulation(build(pair("luding", material=V_STICK_MAT, options={"f0": f0},
                                 speed=0.5 * v, duration=3e-3)))
     sim.run()
     n = len(sim.diagnostics[0].records)
     if factor < 1:
-        assert n == 0 and sim.state.pairs["act"].any()  # stuck: still in contact at the end
+        assert n == 0 and sim.state.pairs.act.any()  # stuck: still in contact at the end
     else:
         ana = luding_collision(5e7, 1e8, 1e7, m, v, f0)
         assert n == 1
@@ -187,7 +188,7 @@ def test_no_restitution_when_adhesion_eats_the_elastic_energy():
     # contact k1 5e7, k2 2.5e8, kc 5e7: the unloading returns less than the adhesion takes
     mat = {"k1": 1e8, "k2": 5e8, "kc": 1e8, "ks": 1e8}
     assert luding_collision(5e7, 2.5e8, 5e7, 1.0, 1.0)["stuck"] == 1.0
-    sim = Simulation(build(pair("luding", material=mat, speed=50.0, duration=3e-3)))
+    sim = build_simulation(build(pair("luding", material=mat, speed=50.0, duration=3e-3)))
     sim.run()
     assert len(sim.diagnostics[0].records) == 0
 
@@ -197,7 +198,7 @@ def test_no_restitution_when_adhesion_eats_the_elastic_energy():
     ({"phi_f": 0.005}, {"k1": 1e8, "k2": 2e8, "kc": 2e7, "ks": 1e8, "kp": 4e8}),
 ])
 def test_rebound_matches_closed_form(options, mat):
-    sim = Simulation(build(pair("luding", material=mat, options=options, dt=5e-7)))
+    sim = build_simulation(build(pair("luding", material=mat, options=options, dt=5e-7)))
     sim.run()
     rec = record(sim)
     m = reduced_mass(*sim.state.mass)
@@ -377,7 +378,7 @@ def test_pressed_beyond_plastic_limit_then_pulled_apart(f0):
     mat = {"friction": 0.0, "k1": 2e6, "k2": 1e7, "kc": 2e6, "ks": 0.0, "kp": 3e7}
     raw = _wall_rig(mat, f0)
     raw["contact_model"]["phi_f"] = 0.002
-    sim = Simulation(build(raw))
+    sim = build_simulation(build(raw))
     forces = []
     for _ in range(sim.n_steps):
         sim.advance(1)
