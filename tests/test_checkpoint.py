@@ -11,9 +11,10 @@ import numba
 import numpy as np
 import pytest
 
-from granflow.engine.layout import I_NPAIRS
-from granflow.engine.simulation import RunInterrupted
-from granflow.experiment import resume_experiment, run_experiment
+from granflow.engine.constants import I_NPAIRS
+from granflow.engine.run_loop import RunInterrupted
+from granflow.engine.slot_simulation import SlotSimulation
+from granflow.experiment import build_simulation, resume_experiment, run_experiment
 from granflow.io import checkpoint
 from granflow.io.snapshots import snapshot_times
 from tests.conftest import build
@@ -50,7 +51,7 @@ def _arrays(sim):
     order = sim.in_config_order
     n = int(st.sim_i[I_NPAIRS])
     ids = sim.ids
-    p = st.pairs if isinstance(st.pairs, dict) else st.pairs._asdict()  # either engine
+    p = st.pairs._asdict()
     pairs = {(min(ids[i], ids[j]), max(ids[i], ids[j])): h.tobytes()
              for i, j, a, h in zip(p["i"][:n], p["j"][:n], p["act"][:n], p["hist"][:n],
                                    strict=True) if a}
@@ -99,12 +100,10 @@ def test_interrupted_and_resumed_run_is_bit_identical(tmp_path):
 def test_chunking_does_not_change_the_run():
     """Re-sorting is triggered by the kernel at a rebuild, not at Python's chunk boundaries
     (which follow wall time), so advancing in different chunk sizes gives the same bits."""
-    from granflow.engine.simulation import Simulation
-
     cfg = _bed(-1)
     sims = []
     for chunks in ([3000], [7, 500, 1111, 1382]):
-        sim = Simulation(cfg)
+        sim = build_simulation(cfg)
         sim.start_diagnostics()
         for c in chunks:
             sim.advance(c)
@@ -122,20 +121,15 @@ def test_start_from_takes_particles_contacts_and_walls(tmp_path):
     ckpt = checkpoint.path_for(tmp_path / "fill.h5")
     nxt = bed_config(n=1, duration=0.001)
     nxt.pop("particles")
-    # a fixed dt (dt: auto with start_from keeps the short form on the whole-law engine)
+    # the first run's dt, so that both runs step alike
     nxt["integration"] = {**nxt["integration"], "dt": first.sim.dt}
     nxt["start_from"] = {"checkpoint": str(ckpt)}
     nxt["diagnostics"] = []
-    from granflow.engine.simulation import Simulation
-    from granflow.engine.slot_simulation import SlotSimulation
-
     cfg = build(nxt)
-    # the short form runs as slots, on the engine the first run used
-    engine = SlotSimulation if cfg.contact is not None else Simulation
-    assert isinstance(first.sim, engine)
+    assert cfg.contact is not None and isinstance(first.sim, SlotSimulation)  # slots, both
     with pytest.raises(ValueError, match="start_from|starts from"):
-        engine(cfg)  # the engine reads no files: the caller loads the checkpoint
-    sim = engine(cfg, start=checkpoint.load(ckpt))
+        SlotSimulation(cfg)  # the engine reads no files: the caller loads the checkpoint
+    sim = SlotSimulation(cfg, start=checkpoint.load(ckpt))
     assert sim.adopted_contacts and sim.adopted_walls
     assert sim.time == 0.0
     assert np.array_equal(sim.in_config_order(sim.state.pos),

@@ -70,7 +70,7 @@ def test_module_function_spec_and_errors(tmp_path):
     with pytest.raises(ConfigError, match="module:function"):
         build(two_balls(diagnostics=[{"kind": "python", "function": "no_colon"}]))
     with pytest.raises(ValueError, match="has no function 'nope'"):
-        from granflow.engine.simulation import Simulation
+        from granflow.experiment import build_simulation
 
-        Simulation(build(two_balls(diagnostics=[
+        build_simulation(build(two_balls(diagnostics=[
             {"kind": "python", "function": "granflow.testing.hooks:nope"}])))

@@ -111,12 +111,11 @@ def test_wall_contacts_closest_points_and_overlaps():
     np.testing.assert_allclose(ov, [0.5 * R, 0.1 * R])
 
 
-def _slab_run(f0: float, kc: float, engine: str):
+def _slab_run(f0: float, kc: float):
     """Three hexagonal rows of disks (10, 9, 10) bridging two vertical walls 0.3 m apart, the
     bottom row's centres at y = 0.1 m, under gravity, for 0.3 s (Luding law, local damping),
-    on the whole-law engine or on the slot engine (the short form translated to slots)."""
+    on the slot engine (the short form translated to slots)."""
     from granflow.config import validate
-    from granflow.engine.simulation import Simulation
     from granflow.engine.slot_simulation import SlotSimulation
 
     r = 0.01501  # the rows of 10 overlap each other and the walls by 0.02 mm
@@ -136,18 +135,16 @@ def _slab_run(f0: float, kc: float, engine: str):
            "diagnostics": [{"kind": "arching", "line_y": 0.0, "every": 5e-3,
                             "rate_threshold": 10.0, "window": 0.05,
                             "abutments": [["left", "right"]]}]}
-    cfg = validate(raw)  # the short form, translated to slots; as written for the whole law
-    sim = SlotSimulation(cfg) if engine == "slot" else Simulation(cfg.as_written())
+    sim = SlotSimulation(validate(raw))  # the short form, translated to slots
     sim.run()
     return sim.diagnostics[0].measured(), sim.diagnostics[0], len(parts)
 
 
-@pytest.mark.parametrize("engine", ["whole-law", "slot"])
-def test_cohesive_slab_is_an_arch_and_without_cohesion_it_falls(engine):
+def test_cohesive_slab_is_an_arch_and_without_cohesion_it_falls():
     """With Bo = f0 / (m g) = 50 the slab hangs on the walls: the outlet below is blocked from
     the first window on and the arch is the bottom row, spanning the 0.3 m between the walls;
     without cohesion it falls through and nothing arches."""
-    m, diag, n = _slab_run(f0=5.0, kc=1e5, engine=engine)  # m g = 0.1 N
+    m, diag, n = _slab_run(f0=5.0, kc=1e5)  # m g = 0.1 N
     assert m["arching.arched"] == 1 and m["arching.blocked_at_end"] == 1
     assert m["arching.discharged"] == 0
     arch = diag.arches[0]["arch"]
@@ -155,7 +152,7 @@ def test_cohesive_slab_is_an_arch_and_without_cohesion_it_falls(engine):
     assert m["arching.span"] == pytest.approx(2 * HALF, abs=1e-3)
     assert m["arching.supported"] == 0.0
     assert m["arching.t_first_arch"] == 0.0
-    m, diag, n = _slab_run(f0=0.0, kc=0.0, engine=engine)
+    m, diag, n = _slab_run(f0=0.0, kc=0.0)
     # it falls (slowed by the local damping, which takes 70 % of a free fall's acceleration):
     # by 0.3 s the bottom row at least is through
     assert m["arching.arched"] == 0 and 10 <= m["arching.discharged"] <= n

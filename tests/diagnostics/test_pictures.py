@@ -57,9 +57,9 @@ def test_default_directory_beside_the_output_and_mp4_fallback(tmp_h5, monkeypatc
 
 
 def test_directory_required_without_output():
-    from granflow.engine.simulation import Simulation
+    from granflow.experiment import build_simulation
 
-    sim = Simulation(build(falling([{"kind": "pictures"}])))
+    sim = build_simulation(build(falling([{"kind": "pictures"}])))
     with pytest.raises(ValueError, match="directory"):
         sim.diagnostics[0].start(sim)
 

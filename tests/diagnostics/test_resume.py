@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from granflow.engine.simulation import Simulation
+from granflow.experiment import build_simulation
 from granflow.io import checkpoint
 from tests.conftest import build
 from tests.diagnostics import DT, G, ball, base, wall
@@ -41,7 +41,7 @@ def config(frames_dir):
 
 @pytest.fixture(scope="module")
 def whole(tmp_path_factory):
-    sim = Simulation(config(tmp_path_factory.mktemp("whole")))
+    sim = build_simulation(config(tmp_path_factory.mktemp("whole")))
     sim.run()
     return sim
 
@@ -80,11 +80,11 @@ def test_flow_follows_each_particle_through_re_sorting(whole):
 
 
 def test_checkpoint_resume_records_the_same(whole, tmp_path):
-    first = Simulation(config(tmp_path / "frames"))
+    first = build_simulation(config(tmp_path / "frames"))
     first.n_steps //= 2
     first.run()
     saved = checkpoint.save(first, tmp_path / "half.checkpoint.h5")
-    resumed = Simulation(config(tmp_path / "frames"), restore=checkpoint.load(saved))
+    resumed = build_simulation(config(tmp_path / "frames"), restore=checkpoint.load(saved))
     resumed.run()
     assert resumed.step == whole.step
     for a, b in zip(state(whole), state(resumed), strict=True):
@@ -96,7 +96,7 @@ def test_checkpoint_resume_records_the_same(whole, tmp_path):
 
 
 def test_state_attrs_exist(tmp_path):
-    sim = Simulation(config(tmp_path / "frames"))
+    sim = build_simulation(config(tmp_path / "frames"))
     for d in sim.diagnostics:
         assert d.state_attrs
         for n in d.state_attrs:

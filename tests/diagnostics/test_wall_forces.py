@@ -6,8 +6,7 @@ import h5py
 import numpy as np
 import pytest
 
-from granflow.engine.simulation import Simulation
-from granflow.experiment import run_experiment
+from granflow.experiment import build_simulation, run_experiment
 from tests.conftest import build
 from tests.diagnostics import G, R, ball, base, wall
 
@@ -50,4 +49,4 @@ def test_unknown_wall_is_an_error_listing_the_names():
     raw = resting([{"kind": "wall_forces", "walls": ["floor"]}])
     with pytest.raises(ValueError, match=r"wall_forces.*'floor'.*known: floor_a, floor_b, side, "
                        r"floors"):
-        Simulation(build(raw))
+        build_simulation(build(raw))

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from granflow.config.loader import ConfigError, load_config, read_yaml
-from granflow.engine.layout import FIX_REMOVED, I_NPAIRS, I_NWPAIRS
-from granflow.engine.simulation import Simulation
+from granflow.engine.constants import FIX_REMOVED, I_NPAIRS, I_NWPAIRS
+from granflow.experiment import build_simulation
 from tests.conftest import build
 
 
@@ -30,7 +30,7 @@ def _rain(sink_y):
 
 
 def test_particles_below_the_sink_are_frozen_and_still_counted():
-    sim = Simulation(build(_rain(-0.1)))
+    sim = build_simulation(build(_rain(-0.1)))
     sim.run()
     st = sim.state
     removed = (st.fix & FIX_REMOVED) != 0
@@ -38,7 +38,7 @@ def test_particles_below_the_sink_are_frozen_and_still_counted():
     assert np.all(st.vel == 0.0) and np.all(st.omg == 0.0)
     assert np.all(st.pos[:, 1] < -0.1) and np.all(st.pos[:, 1] > -0.1 - 0.02)  # where they fell
     n = int(st.sim_i[I_NPAIRS])
-    assert not st.pairs["act"][:n].any() and n == 0  # out of the neighbour search
+    assert not st.pairs.act[:n].any() and n == 0  # out of the neighbour search
     assert int(st.sim_i[I_NWPAIRS]) == 0
     assert sim.diagnostics[0].measured()["flow.total"] == 30  # counted when they crossed y = 0
 
@@ -54,9 +54,9 @@ def test_particles_in_contact_when_they_reach_the_sink_leave_cleanly():
         {"x": 0.00994, "y": -0.099, "radius": 0.005, "material": "powder", "vy": -1.0}]
     raw["diagnostics"] = []
     raw["integration"] = {"dt": 1e-5, "steps": 300}
-    sim = Simulation(build(raw))
+    sim = build_simulation(build(raw))
     sim.advance(1)
-    assert sim.state.pairs["act"][0] == 1  # in contact as the first one goes
+    assert sim.state.pairs.act[0] == 1  # in contact as the first one goes
     assert sim.state.fix[0] & FIX_REMOVED
     sim.advance(299)
     assert ((sim.state.fix & FIX_REMOVED) != 0).all()
@@ -65,7 +65,7 @@ def test_particles_in_contact_when_they_reach_the_sink_leave_cleanly():
 
 def test_without_a_sink_the_same_particles_fall_on():
     cfg = _rain(None)
-    sim = Simulation(build(cfg))
+    sim = build_simulation(build(cfg))
     sim.run()
     assert not ((sim.state.fix & FIX_REMOVED) != 0).any()
     assert sim.state.pos[:, 1].max() < -0.5

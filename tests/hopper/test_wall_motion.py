@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from granflow.engine.simulation import Simulation
+from granflow.experiment import build_simulation
 from granflow.plugin_api.registry import get_registry
 from tests.conftest import build
 from tests.test_neighbours_bed import bed_config
@@ -44,7 +44,7 @@ DRIVERS = [
 @pytest.mark.parametrize("driver", DRIVERS, ids=lambda d: f"{d['kind']}-{d['frequency']:g}Hz")
 def test_driven_wall_follows_its_formula(driver):
     cfg = build(_far_plate(driver, duration=0.04))
-    sim = Simulation(cfg)
+    sim = build_simulation(cfg)
     cls = get_registry().get("wall_driver", driver["kind"])
     p = cfg.wall_drivers[0]
     c = cls.pack(p)
@@ -65,7 +65,7 @@ def test_driven_wall_follows_its_formula(driver):
         # accumulated time, t = sum of dt)
         v = np.array(cls.velocity(t - 0.5 * sim.dt, c))[:2]
         for seg in range(2):
-            assert sim.state.wvel[seg] == pytest.approx(v, rel=1e-9, abs=1e-12 * vmax)
+            assert sim.state.W.vel[seg, :2] == pytest.approx(v, rel=1e-9, abs=1e-12 * vmax)
         if np.abs(v).max() > 0:
             checked_on += 1
         else:
@@ -116,13 +116,13 @@ def test_servo_lid_holds_target_stress():
     cfg = _settled_bed({"kind": "servo", "walls": ["lid"], "stress": target, "depth": 1.0,
                         "direction": [0.0, -1.0], "gain": gain, "max_speed": 0.5},
                        duration=1.0)
-    sim = Simulation(cfg)
+    sim = build_simulation(cfg)
     lid = sim.segments_of("lid")
     length = 0.3
     sigma = []
     while sim.step < sim.n_steps:
         sim.advance(200)
-        fy = sim.state.wfrc[lid, 1].sum()  # particles push the lid up: fy > 0
+        fy = sim.wall_forces()[lid, 1].sum()  # particles push the lid up: fy > 0
         sigma.append(fy / length)
     late = np.array(sigma[-20:])
     assert np.all(np.abs(late - target) <= 0.02 * target), late
@@ -131,10 +131,10 @@ def test_servo_lid_holds_target_stress():
 
 def test_wall_forces_balance_the_weight_of_a_settled_bed():
     cfg = _settled_bed(duration=0.6)
-    sim = Simulation(cfg)
+    sim = build_simulation(cfg)
     sim.advance(sim.n_steps)
     weight = sim.state.mass.sum() * G
-    f = sim.state.wfrc
+    f = sim.wall_forces()
     floor = sim.segments_of("floor")
     # the bed is at rest: the walls carry its weight (floor and side-wall friction)
     assert f[:, 1].sum() == pytest.approx(-weight, rel=2e-3)
@@ -156,7 +156,7 @@ def test_removing_the_floor_at_t_lets_a_resting_disk_fall_from_t():
         "damping": [{"kind": "viscous", "beta_n": 0.5}, {"kind": "local", "alpha": 0.5}],
         "integration": {"dt": 2.5e-7, "duration": 0.02},
     }
-    sim = Simulation(build(raw))
+    sim = build_simulation(build(raw))
     sim.advance(round(t_remove / sim.dt))
     st = sim.state
     assert abs(st.vel[0, 1]) < 1e-3 and st.wact[0] == 1  # resting on the floor until t
