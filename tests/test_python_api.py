@@ -154,6 +154,7 @@ def test_load_config_from_a_file_with_overrides(tmp_path, page):
         granflow.load_config(3)
 
 
+@pytest.mark.whole_law
 def test_a_whole_law_config_runs_and_says_what_needs_the_slot_engine():
     from tests.conftest import two_balls
 

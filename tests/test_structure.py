@@ -98,7 +98,7 @@ def import_graph(root: Path = SOURCE, package: str = PACKAGE) -> dict[str, set[s
 
 
 def unit(module: str) -> str:
-    """The sub-package granularity: ``granflow.engine.simulation`` -> ``granflow.engine``
+    """The sub-package granularity: ``granflow.engine.slot_simulation`` -> ``granflow.engine``
     (a top-level module is its own unit; a module under PER_MODULE too)."""
     if any(module == p or module.startswith(p + ".") for p in PER_MODULE):
         return module
@@ -223,7 +223,7 @@ def test_graph_resolves_relative_submodule_and_function_level_imports(tmp_path):
 
 def test_graph_sees_the_package():
     g = import_graph()
-    assert {"granflow.engine.simulation", "granflow.config.schema", "granflow.studies.shear"} <= set(g)
+    assert {"granflow.engine.slot_simulation", "granflow.config.schema", "granflow.studies.shear"} <= set(g)
     assert "granflow.plugin_api.registry" in g["granflow.config.schema"]
     assert "granflow.testing.checks_contract" in g["granflow.testing.runner"]  # function level
 

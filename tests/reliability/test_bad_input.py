@@ -10,7 +10,7 @@ from pathlib import Path
 import h5py
 import pytest
 
-from granflow.engine.simulation import RunInterrupted
+from granflow.engine.run_loop import RunInterrupted
 from granflow.experiment import run_experiment
 from granflow.io import checkpoint
 from tests.conftest import two_balls

@@ -15,12 +15,12 @@ import pytest
 
 from granflow.config import validate
 from granflow.engine import health
-from granflow.engine.simulation import Simulation
 from granflow.engine.slot_simulation import SlotSimulation
+from granflow.experiment import build_simulation
 from granflow.io.snapshots import snapshot_count
 from tests.conftest import two_balls
 from tests.reliability._cli import assert_ended, granflow, write_config
-from tests.slots.test_engine2d_parity import as_slots
+from tests.slots.forms import as_slots
 from tests.slots.test_engine3d import bed_raw
 
 
@@ -178,16 +178,18 @@ def test_energy_drift_above_three_per_cent_is_flagged(rel, flagged):
 
 
 def _built(engine: str):
-    """A built (not compiled) run: the 3D slot bed, the 2D two-ball case on slots, or on the
-    whole-law engine."""
+    """A built (not compiled) run on the slot engine: the 3D bed, the 2D two-ball case as
+    slots, or as the short form (translated to slots by validate)."""
     if engine == "slots3d":
         return SlotSimulation(validate(_raw()))
     if engine == "slots2d":
         return SlotSimulation(validate(as_slots(two_balls())))
-    return Simulation(validate(two_balls()))
+    sim = build_simulation(validate(two_balls()))
+    assert isinstance(sim, SlotSimulation)
+    return sim
 
 
-ENGINES = ("slots3d", "slots2d", "whole_law2d")
+ENGINES = ("slots3d", "slots2d", "short_form2d")
 
 
 def _overlap(sim, depth: float) -> None:
@@ -197,9 +199,7 @@ def _overlap(sim, depth: float) -> None:
     r = st.rad[[a, b]]
     st.pos[b] = st.pos[a]
     st.pos[b, 0] += r.sum() - depth * r.min()
-    pairs = st.pairs
-    i, j = (pairs["i"], pairs["j"]) if isinstance(pairs, dict) else (pairs.i, pairs.j)
-    i[0], j[0] = min(a, b), max(a, b)
+    st.pairs.i[0], st.pairs.j[0] = min(a, b), max(a, b)
     st.sim_i[1] = 1  # one candidate pair
 
 

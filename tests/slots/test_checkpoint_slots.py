@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from granflow.engine import constants as K
-from granflow.engine.simulation import RunInterrupted
+from granflow.engine.run_loop import RunInterrupted
 from granflow.experiment import resume_experiment, run_experiment
 from granflow.io import checkpoint
 from granflow.io.snapshots import snapshot_times
@@ -60,6 +60,7 @@ def test_interrupted_and_resumed_3d_run_is_bit_identical(tmp_path):
     assert np.array_equal(bal_a, bal_b) and snaps_a == snaps_b
 
 
+@pytest.mark.whole_law  # writes the whole-law checkpoint with that engine
 def test_a_whole_law_checkpoint_does_not_resume_a_slot_config(tmp_path):
     from tests.conftest import build, two_balls
 

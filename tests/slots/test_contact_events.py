@@ -13,11 +13,11 @@ import pytest
 
 from granflow.analysis.analytic import hooke_dashpot_collision
 from granflow.config import validate
-from granflow.engine.simulation import Simulation
 from granflow.engine.slot_simulation import SlotSimulation
 from plugins.diagnostics.collisions import FIELDS
 from tests.conftest import two_balls
-from tests.slots.test_engine2d_parity import as_slots
+from tests.slots.forms import as_slots
+from tests.whole_law import Simulation
 
 KN = 1e6       # contact stiffness of the 3D runs (N/m): particle springs 2 KN in series
 RHO = 2500.0
@@ -39,6 +39,7 @@ def assert_same_records(a: dict, b: dict, rtol: float) -> None:
         assert np.abs(x - y).max() <= rtol * scale, (f, x, y)
 
 
+@pytest.mark.whole_law
 @pytest.mark.parametrize("y1, friction", [(0.0, 0.0), (0.4, 0.3)])
 def test_2d_collision_records_match_the_whole_law_engine(y1, friction):
     raw = two_balls(beta_n=0.2, friction=friction, y1=y1, spin_fixed=False)
@@ -71,6 +72,7 @@ def ball_wall_2d(engine_slots: bool) -> dict:
     return raw
 
 
+@pytest.mark.whole_law
 def test_2d_ball_wall_records_match_the_whole_law_engine():
     legacy = Simulation(validate(ball_wall_2d(False)))
     legacy.run()
@@ -79,6 +81,27 @@ def test_2d_ball_wall_records_match_the_whole_law_engine():
     a, b = records(legacy), records(slots)
     assert len(a["i"]) == 1 and a["kind"][0] == 1
     assert_same_records(a, b, rtol=1e-12)
+
+
+KN2 = 0.5e8  # contact stiffness of the 2D runs (N/m): the particles' 1e8 N/m in series
+
+
+def test_2d_collisions_match_the_damped_oscillator():
+    """On the slot engine alone: the head-on pair (m_eff = m / 2) and the oblique ball-wall
+    impact (m_eff = m; friction does not change the linear normal law) give the closed form's
+    e_n within 0.003 and t_c within 1 % (tests/test_thesis_cases.py's tolerances: the dashpot
+    sees the half-step velocity, a first-order error in dt)."""
+    raw = as_slots(two_balls(beta_n=0.2))
+    raw["diagnostics"] = [{"kind": "collisions"}]
+    for cfg, kind, share in ((raw, 0, 0.5), (ball_wall_2d(True), 1, 1.0)):
+        sim = SlotSimulation(validate(cfg))
+        sim.run()
+        rec = records(sim)
+        ref = hooke_dashpot_collision(KN2, share * sim.state.mass[0], 0.2 if kind == 0 else 0.3,
+                                      tension=True)
+        assert len(rec["i"]) == 1 and rec["kind"][0] == kind
+        assert abs(rec["e_n"][0] - ref["e_n"]) <= 0.003
+        assert rec["t_c"][0] == pytest.approx(ref["t_c"], rel=0.01)
 
 
 # -- 3D -------------------------------------------------------------------------------------

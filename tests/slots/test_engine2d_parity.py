@@ -1,6 +1,11 @@
 """The slot engine in 2D reproduces the whole-law engine (to round-off) when given the same
 law as slots: Hooke normal, PFC viscous dashpots, PFC shear spring (Coulomb on the spring
-force, dashpot off while sliding), full-radius lever arms."""
+force, dashpot off while sliding), full-radius lever arms.
+
+Whole module: an engine-vs-engine comparison, skipped once the whole-law engine is gone
+(what it measured: docs/slot-engine.md, "Migration from the whole-law engine"); the same
+collisions on the slot engine alone are checked against conservation laws in
+tests/models/test_conservation.py (the short form translates to these slots)."""
 from __future__ import annotations
 
 import copy
@@ -8,26 +13,15 @@ import copy
 import numpy as np
 import pytest
 
-from granflow.config import validate
-from granflow.engine.simulation import Simulation
-from granflow.engine.slot_simulation import SlotSimulation
-from tests.conftest import two_balls
+Simulation = pytest.importorskip("granflow.engine.simulation",
+                                 reason="the whole-law engine is retired").Simulation
 
+from granflow.config import validate  # noqa: E402
+from granflow.engine.slot_simulation import SlotSimulation  # noqa: E402
+from tests.conftest import two_balls  # noqa: E402
+from tests.slots.forms import as_slots  # noqa: E402
 
-def as_slots(raw: dict) -> dict:
-    """The same experiment with the law given as slots (hooke + viscous, PFC conventions)."""
-    raw = copy.deepcopy(raw)
-    raw.pop("contact_model")
-    (dash,) = raw.pop("damping")
-    for m in raw["materials"].values():
-        m["kt"] = m.pop("ks")
-    raw["contact"] = {
-        "normal": {"kind": "hooke"},
-        "damping": {"kind": "viscous", "beta_n": dash["beta_n"], "beta_t": dash.get("beta_s", 0.0)},
-        "tangential": {"kind": "linear_history", "cap": "spring"},
-        "fn_crit": "elastic", "lever_arm": "radius"}
-    raw["diagnostics"] = []
-    return raw
+pytestmark = pytest.mark.whole_law
 
 
 @pytest.mark.parametrize("y1, friction, beta_s", [(0.0, 0.0, 0.0), (0.4, 0.3, 0.0),

@@ -24,7 +24,7 @@ import yaml
 from granflow.cli import main as cli
 from granflow.cli.verbosity import QuietStream
 from granflow.config import validate
-from granflow.engine.simulation import RunInterrupted
+from granflow.engine.run_loop import RunInterrupted
 from granflow.experiment import run_experiment
 from granflow.sweep.execute import prepare, run_one, run_sweep
 from granflow.sweep.spec import SweepError, SweepSpec, adopt_existing, expand, params_digest
