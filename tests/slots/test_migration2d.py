@@ -6,7 +6,8 @@ Tolerances: the slot engine given the same law as the whole-law engine computes 
 forces in another operation order, so the two agree to round-off, which a dense bed amplifies
 step by step: 1e-10 relative after 200 steps of a settling bed of about 90 disks without local
 damping (1e-8 after 1000 steps; local damping's sign(v) switch turns round-off into O(1)
-differences where a velocity component is near zero)."""
+differences where a velocity component is near zero). Those engine comparisons are marked
+``whole_law`` (skipped once that engine is gone)."""
 from __future__ import annotations
 
 import copy
@@ -15,10 +16,10 @@ import numpy as np
 import pytest
 
 from granflow.config import ConfigError, validate
-from granflow.engine.simulation import Simulation
 from granflow.engine.slot_simulation import SlotSimulation
 from granflow.experiment import build_simulation, evaluate_checks, run_experiment
 from granflow.io import checkpoint
+from tests.whole_law import Simulation
 
 BOX = [[0.0, 0.0], [0.2, 0.0], [0.2, 0.3], [0.0, 0.3], [0.0, 0.0]]
 
@@ -58,21 +59,45 @@ def test_the_short_form_runs_as_slots_and_keeps_the_written_config():
     written = cfg.as_written()
     assert written.contact_model.kind == "hooke" and written.damping[0].kind == "viscous"
     assert isinstance(build_simulation(cfg), SlotSimulation)
-    # the whole-law engine, asked for, takes the written form
-    assert isinstance(Simulation(cfg).cfg.contact_model.kind, str)
     assert validate(bin_config(), preset=False).contact_model is not None
 
 
-def test_a_law_without_exact_slots_stays_on_the_whole_law_engine_and_says_why():
+@pytest.mark.whole_law
+def test_the_whole_law_engine_takes_the_written_form():
+    assert isinstance(Simulation(validate(bin_config())).cfg.contact_model.kind, str)
+
+
+def untranslatable() -> dict:
+    """Luding with a dashpot-limited Coulomb: no exact slot equivalent."""
     raw = bin_config()
     raw["contact_model"] = {"kind": "luding", "coulomb_with_dashpot": True}
     raw["materials"] = {name: {"density": 2500.0, "friction": 0.3, "k1": 1e6, "k2": 1.5e6,
                                "kc": 1e4, "ks": 1e6} for name in ("grain", "steel")}
-    cfg = validate(raw)
+    return raw
+
+
+def test_a_law_without_exact_slots_says_why():
+    cfg = validate(untranslatable())
     assert cfg.contact is None and "coulomb_with_dashpot" in cfg._preset_note
-    assert isinstance(build_simulation(cfg), Simulation)
 
 
+@pytest.mark.whole_law
+def test_a_law_without_exact_slots_stays_on_the_whole_law_engine():
+    assert isinstance(build_simulation(validate(untranslatable())), Simulation)
+
+
+def test_dt_auto_with_generate_is_pfc_t_crit_of_the_generated_particles():
+    """dt: auto resolved after the particles are generated: safety x min sqrt(m / k) with the
+    particles' own stiffness (1e6 N/m, the preset's integration.particle_stiffness); no
+    kernel is compiled."""
+    raw = bin_config()
+    raw["integration"] = {"dt": "auto", "safety": 0.2, "duration": 0.1}
+    slots = build_simulation(validate(raw))
+    assert isinstance(slots, SlotSimulation) and len(slots.state.P.mass) > 50
+    assert slots.dt == pytest.approx(0.2 * np.sqrt(slots.state.P.mass.min() / 1e6), rel=1e-12)
+
+
+@pytest.mark.whole_law
 def test_dt_auto_with_generate_is_the_whole_law_engines():
     """dt: auto resolved after the particles are generated: the same float on both engines
     (no kernel is compiled: only the engines are built)."""
@@ -98,6 +123,7 @@ def test_checks_read_the_config_as_written():
         validate(bad)
 
 
+@pytest.mark.whole_law
 def test_generated_bed_and_forces_agree_with_the_whole_law_engine():
     cfg = validate(bin_config())
     legacy, slots = Simulation(cfg), SlotSimulation(cfg)
@@ -170,6 +196,7 @@ def test_start_from_takes_the_contacts_and_continues_the_run(saved_bin):
     assert np.abs(a - b).max() <= 1e-9 * np.abs(a).max()
 
 
+@pytest.mark.whole_law
 def test_start_from_a_whole_law_checkpoint_takes_particles_contacts_and_walls(tmp_path):
     cfg = validate(bin_config(integration={"dt": 2e-5, "duration": 0.002}))
     run_experiment(cfg.as_written(), tmp_path / "old.h5", echo=lambda *a: None,
@@ -187,6 +214,7 @@ def test_start_from_a_whole_law_checkpoint_takes_particles_contacts_and_walls(tm
     np.testing.assert_array_equal(sim.state.P.pos, saved.state["pos"])
 
 
+@pytest.mark.whole_law
 def test_start_from_a_whole_law_luding_bed_keeps_its_contact_history(tmp_path):
     """A cohesive bed settled on the whole-law engine continues on the slot engine with its
     contacts' history (largest overlaps, shear forces): both engines go on alike to 1e-9."""

@@ -1,6 +1,7 @@
 """Normal-slot ports of the history-dependent laws (hysteretic, luding) against the legacy
-whole-law plugins: same force along a load-unload-reload-pull-off path, exact energy
-bookkeeping over a closed loop, symmetric mixing, and parameter validation.
+whole-law plugins: same force along a load-unload-reload-pull-off path (marked whole_law:
+skipped once the whole-law engine is gone), exact energy bookkeeping over a closed loop,
+symmetric mixing, and parameter validation.
 
 The kernels are driven directly (no engine): the overlap delta(t) is a piecewise-linear path
 through the listed turning points, sampled finely, and each sample is one kernel call."""
@@ -10,8 +11,6 @@ import math
 
 import numpy as np
 import pytest
-from granflow_plugins.contact.hysteretic import Hysteretic
-from granflow_plugins.contact.luding import Luding
 from granflow_plugins.normal.hysteretic import HystereticNormal
 from granflow_plugins.normal.luding import LudingNormal
 from pydantic import ValidationError
@@ -34,6 +33,12 @@ from granflow.abi import (
     O_W_NORMAL,
 )
 from granflow.plugin_api.registry import contract_violations
+
+try:  # the legacy whole-law plugins, compared with in the tests marked whole_law only
+    from granflow_plugins.contact.hysteretic import Hysteretic
+    from granflow_plugins.contact.luding import Luding
+except ImportError:  # retired with the whole-law engine
+    Hysteretic = Luding = None
 
 R_EFF = 5e-3   # m
 M_EFF = 1e-2   # kg
@@ -123,6 +128,8 @@ def packed(case, wall=False, cases=CASES):
     sub, legacy, a, b, params, _ = cases[case]
     p_new = sub.Params(**params)
     c_new = sub.pack(p_new, sub.MaterialParams(**a), sub.MaterialParams(**b), wall)
+    if legacy is None:
+        return c_new, None
     p_old = legacy.Params(**params)
     c_old = legacy.pack(p_old, legacy.MaterialParams(**a, ks=1e6),
                         legacy.MaterialParams(**b, ks=2e6), wall)
@@ -133,6 +140,7 @@ def f_entry(case):
     return -CASES[case][4].get("f0", 0.0)
 
 
+@pytest.mark.whole_law
 @pytest.mark.parametrize("case", list(CASES))
 def test_matches_legacy_normal_force(case):
     sub, legacy, *_, pts = CASES[case]
@@ -220,8 +228,8 @@ def test_hysteretic_loop_area_closed_form():
 
 @pytest.mark.parametrize("case", list(CASES))
 @pytest.mark.parametrize("wall", [False, True])
-def test_pack_symmetric_and_as_legacy(case, wall):
-    sub, legacy, a, b, params, _ = CASES[case]
+def test_pack_symmetric(case, wall):
+    sub, _legacy, a, b, params, _ = CASES[case]
     p = sub.Params(**params)
     ma, mb = sub.MaterialParams(**a), sub.MaterialParams(**b)
     ab = sub.pack(p, ma, mb, wall)
@@ -229,7 +237,15 @@ def test_pack_symmetric_and_as_legacy(case, wall):
     np.testing.assert_array_equal(ab, ba)
     assert ab.dtype == np.float64 and ab.ndim == 1
     assert len(sub.pack(p, ma, ma, wall)) == len(ab)
-    # same normal coefficients as the legacy pack (which also held ks and tangential switches)
+
+
+@pytest.mark.whole_law
+@pytest.mark.parametrize("case", list(CASES))
+@pytest.mark.parametrize("wall", [False, True])
+def test_pack_as_legacy(case, wall):
+    """The same normal coefficients as the legacy pack (which also held ks and tangential
+    switches)."""
+    sub = CASES[case][0]
     c_new, c_old = packed(case, wall)
     if sub is HystereticNormal:
         np.testing.assert_array_equal(c_new, c_old[[0, 1, 3]])
@@ -315,14 +331,23 @@ CASES_REBOUND = {**CASES, "luding-rebound": (
     LudingNormal, Luding, {**LUD_A, "kc": 1e4}, {**LUD_B, "kc": 1e4}, {"f0": 0.01}, LUD_PATH)}
 
 
+@pytest.mark.whole_law
 @pytest.mark.parametrize("case", list(CASES_REBOUND))
 def test_analytic_collision_as_legacy(case):
     sub, legacy, *_ = CASES_REBOUND[case]
     c_new, c_old = packed(case, cases=CASES_REBOUND)
     declared = [sub.analytic_collision(c_new, M_EFF, R_EFF, v) for v in (0.05, 0.5)]
     assert declared == [legacy.analytic_collision(c_old, M_EFF, R_EFF, v) for v in (0.05, 0.5)]
-    if case not in ("luding", "luding-f0"):  # those stick: nothing declared
-        assert all(d is not None and 0.0 < d["e_n"] < 1.0 for d in declared)
+
+
+@pytest.mark.parametrize("case", [c for c in CASES_REBOUND if c not in ("luding", "luding-f0")])
+def test_analytic_collision_of_a_rebounding_pair_loses_energy(case):
+    """Declared for every pair that rebounds (the "luding" and "luding-f0" pairs stick:
+    nothing declared), with 0 < e_n < 1."""
+    sub = CASES_REBOUND[case][0]
+    c_new, _ = packed(case, cases=CASES_REBOUND)
+    declared = [sub.analytic_collision(c_new, M_EFF, R_EFF, v) for v in (0.05, 0.5)]
+    assert all(d is not None and 0.0 < d["e_n"] < 1.0 for d in declared)
 
 
 @pytest.mark.parametrize("f0", [0.0, 0.02])

@@ -7,6 +7,10 @@ friction and free spins and on a ball thrown obliquely at a 2D wall segment of a
 material. The shipped thesis configs are translated and run likewise. What has no exact slot
 equivalent is refused by name (docs/slot-engine.md, "The short form as a preset").
 
+The engine comparisons are marked ``whole_law`` (skipped once that engine is gone); each row
+also runs on the slot engine alone against what holds without the other engine (the contact
+ends, friction turns the spins, no energy is created).
+
 Compile cost: each distinct slot combination (normal x damping x fn_crit x rolling x particle
 damping, all with contact events) compiles one kernel per engine; the cases below share seven
 (four without the slow ones).
@@ -21,10 +25,11 @@ import pytest
 from granflow.config import validate
 from granflow.config.loader import read_yaml
 from granflow.config.presets import slots_from_whole_law
-from granflow.engine.simulation import Simulation
 from granflow.engine.slot_simulation import SlotSimulation
+from granflow.experiment import build_simulation
 from plugins.diagnostics.collisions import FIELDS
 from tests.conftest import CONFIGS, two_balls
+from tests.whole_law import Simulation
 
 RTOL = 1e-12
 EVENTS = [{"kind": "collisions"}]
@@ -174,13 +179,36 @@ def assert_same_records(a: dict, b: dict, rtol=RTOL) -> None:
             assert np.abs(x - y).max() <= rtol * scale, (f, x, y)
 
 
-@pytest.mark.parametrize("geometry", ["pair", "wall"])
-@pytest.mark.parametrize("case, law, damping, materials", CASES)
-def test_translated_law_reproduces_the_whole_law_engine(case, law, damping, materials, geometry):
+def case_config(law: dict, damping: list, materials: dict, geometry: str) -> dict:
+    """One row of CASES on the oblique pair or the ball thrown at a wall (short form)."""
     base = oblique_pair() if geometry == "pair" else ball_on_wall()
     if geometry == "pair":
         materials = {"ball": materials["ball"]}
-    raw = with_law(base, law, damping, materials)
+    return with_law(base, law, damping, materials)
+
+
+@pytest.mark.parametrize("geometry", ["pair", "wall"])
+@pytest.mark.parametrize("case, law, damping, materials", CASES)
+def test_translated_law_on_the_slot_engine(case, law, damping, materials, geometry):
+    """The short form on the slot engine alone: the contact is made and ends, friction turns
+    the spins, and no energy is created (no gravity, a fixed wall: the kinetic energy grows by
+    no more than the leapfrog's 1e-4 relative, as in tests/models/test_conservation.py)."""
+    raw = case_config(law, damping, materials, geometry)
+    sim = build_simulation(validate(raw))
+    assert isinstance(sim, SlotSimulation)
+    ke0 = sim.kinetic_energy()
+    sim.run()
+    assert len(records(sim)["i"]) >= 1
+    spin0 = np.array([p.get("spin", 0.0) for p in raw["particles"]])
+    assert np.abs(sim.state.P.omg[:, 0] - spin0).max() > 1.0
+    assert sim.kinetic_energy() <= ke0 * (1 + 1e-4)
+
+
+@pytest.mark.whole_law
+@pytest.mark.parametrize("geometry", ["pair", "wall"])
+@pytest.mark.parametrize("case, law, damping, materials", CASES)
+def test_translated_law_reproduces_the_whole_law_engine(case, law, damping, materials, geometry):
+    raw = case_config(law, damping, materials, geometry)
     legacy, slots = run_both(raw)
     assert_same_state(legacy, slots)
     a, b = records(legacy), records(slots)
@@ -190,12 +218,13 @@ def test_translated_law_reproduces_the_whole_law_engine(case, law, damping, mate
     assert np.abs(legacy.state.omg - spin0).max() > 1.0  # friction did act on the spins
     if law.get("rolling_friction"):
         spins = legacy.state.omg
-        unrolled = with_law(base, {**law, "rolling_friction": 0.0}, damping, materials)
+        unrolled = case_config({**law, "rolling_friction": 0.0}, damping, materials, geometry)
         ref = Simulation(validate(unrolled))
         ref.run()
         assert np.abs(ref.state.omg - spins).max() > 1e-6 * np.abs(spins).max()
 
 
+@pytest.mark.whole_law
 def test_dt_auto_is_the_whole_law_engines():
     """dt: auto on the slot engine uses the sub-models' hints; the preset writes each
     material's particle stiffness, so the slot engine finds the whole-law engine's
@@ -214,6 +243,7 @@ def test_dt_auto_is_the_whole_law_engines():
 THESIS = sorted(p.name for p in (CONFIGS / "thesis").glob("case*.yaml"))
 
 
+@pytest.mark.whole_law
 @pytest.mark.parametrize("name", THESIS)
 def test_thesis_configs_translate_and_give_the_same_collisions(name):
     raw = read_yaml(CONFIGS / "thesis" / name)
