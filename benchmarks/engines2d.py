@@ -13,6 +13,10 @@ spring, viscous beta_n 0.2), which translates exactly (``vs_lammps.py`` writes L
 as slots, ``beds.lammps_contact``, and has no whole-law run). Each figure is the better of two timed
 runs, in CPU time of the process on one thread (other load on the machine counts less) and
 wall time on more. Prints figures; asserts nothing.
+
+The whole-law engine is being retired: where ``granflow.engine.simulation`` no longer exists
+the script says so and prints the slot engine's figures alone (the last comparison is in
+docs/performance.md).
 """
 from __future__ import annotations
 
@@ -29,11 +33,19 @@ from beds import bed_config  # noqa: E402
 SIZES = {"1k": 1, "10k": 10, "100k": 100}
 
 
+def whole_law_engine():
+    """The whole-law engine's class, or None where it has been retired."""
+    try:
+        from granflow.engine.simulation import Simulation
+    except ImportError:
+        return None
+    return Simulation
+
+
 def measure(engine: str, tiles: int, steps: int, warmup: int, threads: int,
             agitated: bool) -> tuple[int, float, float]:
     """(disks, particle-steps/s, compile s) of one engine on the bed."""
     from granflow.config import validate
-    from granflow.engine.simulation import Simulation
     from granflow.engine.slot_simulation import SlotSimulation
 
     raw = bed_config(tiles, steps=warmup + 2 * steps)
@@ -41,7 +53,7 @@ def measure(engine: str, tiles: int, steps: int, warmup: int, threads: int,
     cfg = validate(raw)
     if engine == "slots" and cfg.contact is None:
         raise SystemExit(f"the bed's config does not translate into slots: {cfg._preset_note}")
-    sim = SlotSimulation(cfg) if engine == "slots" else Simulation(cfg)
+    sim = SlotSimulation(cfg) if engine == "slots" else whole_law_engine()(cfg)
     vel = sim.state.vel
     n = len(vel)
     if agitated:
@@ -75,14 +87,21 @@ def main(argv=None) -> None:
     print(f"numba {numba.__version__}, threading layer set at first parallel run; "
           f"{'agitated' if a.agitated else 'static'} bed, {a.steps} steps x 2 after "
           f"{a.warmup} warm-up steps")
+    both = whole_law_engine() is not None
+    if not both:
+        print("the whole-law engine (granflow.engine.simulation) is retired: slot engine only "
+              "(the last comparison: docs/performance.md)")
     print(f"{'bed':>6} {'thr':>3} {'whole-law pss':>14} {'slots pss':>12} {'slots/whole':>11}")
     for size in a.sizes.split(","):
         for threads in (int(t) for t in a.threads.split(",")):
-            n, whole, _ = measure("whole-law", SIZES[size], a.steps, a.warmup, threads,
-                                  a.agitated)
-            _, slots, _ = measure("slots", SIZES[size], a.steps, a.warmup, threads, a.agitated)
-            print(f"{n:>6} {threads:>3} {whole:>14.3e} {slots:>12.3e} {slots / whole:>11.2f}",
-                  flush=True)
+            n, slots, _ = measure("slots", SIZES[size], a.steps, a.warmup, threads, a.agitated)
+            if both:
+                _, whole, _ = measure("whole-law", SIZES[size], a.steps, a.warmup, threads,
+                                      a.agitated)
+                print(f"{n:>6} {threads:>3} {whole:>14.3e} {slots:>12.3e} "
+                      f"{slots / whole:>11.2f}", flush=True)
+            else:
+                print(f"{n:>6} {threads:>3} {'-':>14} {slots:>12.3e} {'-':>11}", flush=True)
 
 
 if __name__ == "__main__":

@@ -1,10 +1,12 @@
-"""Particle-steps per second of the engine on the settled benchmark bed, and compile time.
+"""Particle-steps per second of the slot engine on the settled 2D benchmark bed, and compile time.
 
     python benchmarks/throughput.py [--tiles 10] [--steps 10000] [--warmup 2000] [--cold]
 
 Default: 10 tiles = 9,990 disks (the thesis vessel width), Hooke + shear spring + friction 0.3 +
-normal viscous 0.2, dt 2.5e-7 s. ``--cold`` compiles into a fresh, empty kernel cache so the
-cold compile time is measured; otherwise the (possibly cached) load time is reported.
+normal viscous 0.2, dt 2.5e-7 s, written in the short form, which ``validate`` translates into
+slots and ``build_simulation`` runs on the slot engine (as the CLI does). ``--cold`` compiles
+into a fresh, empty kernel cache so the cold compile time is measured; otherwise the (possibly
+cached) load time is reported.
 Prints the figures; asserts nothing.
 """
 from __future__ import annotations
@@ -32,13 +34,16 @@ def main() -> None:
     if args.cold:
         os.environ["GRANFLOW_CACHE_DIR"] = tempfile.mkdtemp(prefix="granflow-cold-")
     from granflow.config import validate
-    from granflow.engine.layout import I_NCONTACTS, I_NREBUILDS, I_NWCONTACTS
-    from granflow.engine.simulation import Simulation
+    from granflow.engine.constants import I_NCONTACTS, I_NREBUILDS, I_NWCONTACTS
+    from granflow.engine.slot_simulation import SlotSimulation
+    from granflow.experiment import build_simulation
 
     t0 = time.perf_counter()
     cfg = validate(bed_config(args.tiles, steps=args.warmup + args.steps))
     t_cfg = time.perf_counter() - t0
-    sim = Simulation(cfg)
+    sim = build_simulation(cfg)
+    if not isinstance(sim, SlotSimulation):
+        raise SystemExit(f"the bed's config does not translate into slots: {cfg._preset_note}")
     n = len(sim.state.pos)
     compile_s = sim.compile()
     ke0 = sim.kinetic_energy()
