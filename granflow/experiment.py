@@ -19,7 +19,7 @@ from granflow import cost
 from granflow.config.expressions import ExpressionError, evaluate
 from granflow.config.loader import ConfigError, dump_yaml
 from granflow.engine import health
-from granflow.engine.layout import FIX_REMOVED
+from granflow.engine.constants import FIX_REMOVED
 from granflow.engine.run_loop import STOP_SIGNALS, RunInterrupted
 from granflow.engine.slot_simulation import SlotSimulation
 from granflow.engine.threads import report_line

@@ -54,19 +54,6 @@ def build(raw):
     return validate(copy.deepcopy(raw))
 
 
-def pytest_collection_modifyitems(config, items):
-    """Skip the engine-vs-engine comparisons (``whole_law`` marker) once the whole-law engine
-    is gone (tests/whole_law.py)."""
-    from tests import whole_law
-
-    if whole_law.AVAILABLE:
-        return
-    skip = pytest.mark.skip(reason=whole_law.REASON)
-    for item in items:
-        if item.get_closest_marker("whole_law"):
-            item.add_marker(skip)
-
-
 @pytest.fixture
 def tmp_h5(tmp_path):
     return tmp_path / "run.h5"

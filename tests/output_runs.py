@@ -88,7 +88,7 @@ def _raw_3d() -> dict:
     return raw
 
 
-CASES = {"whole_law_2d": _raw_2d, "slots_2d": lambda: _as_slots(_raw_2d()),
+CASES = {"short_form_2d": _raw_2d, "slots_2d": lambda: _as_slots(_raw_2d()),
          "slots_3d": _raw_3d}
 
 

@@ -16,7 +16,7 @@ from granflow.io.snapshots import iter_snapshots
 from tests import output_runs as runs
 
 
-@pytest.fixture(scope="module", params=["whole_law_2d", "slots_3d"])
+@pytest.fixture(scope="module", params=["short_form_2d", "slots_3d"])
 def run(request, tmp_path_factory):
     path = tmp_path_factory.mktemp(request.param) / "run.h5"
     runs.run_case(request.param, path)

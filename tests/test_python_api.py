@@ -154,23 +154,6 @@ def test_load_config_from_a_file_with_overrides(tmp_path, page):
         granflow.load_config(3)
 
 
-@pytest.mark.whole_law
-def test_a_whole_law_config_runs_and_says_what_needs_the_slot_engine():
-    from tests.conftest import two_balls
-
-    raw = two_balls(beta_n=0.3)
-    # the written short form (what a config the slots cannot reproduce exactly keeps) runs on
-    # the whole-law engine
-    cfg = granflow.load_config(raw).as_written()
-    assert cfg.contact is None
-    sim = granflow.Simulation(cfg)
-    sim.run()
-    assert sim.velocities[0, 0] < 0 < sim.velocities[1, 0]  # they bounced
-    assert sim.results().tables["collisions"]["e_n"].shape == (1,)
-    with pytest.raises(NotImplementedError, match="slot engine"):
-        sim.contacts()
-
-
 @pytest.mark.slow
 def test_contact_forces_where_the_parallel_cycle_keeps_them(page):
     """threads > 1: the parallel cycle keeps each pair's force, and contacts() gives it: the

@@ -59,7 +59,7 @@ def test_old_layout_reads_in_the_current_shape(tmp_path):
 
 def test_sidecar_rebuilt_from_the_file(tmp_path):
     path = tmp_path / "run.h5"
-    runs.run_case("whole_law_2d", path)
+    runs.run_case("short_form_2d", path)
     written = path.with_suffix(".xdmf").read_text()
     path.with_suffix(".xdmf").unlink()
     assert write_xdmf_for(path) == path.with_suffix(".xdmf")

@@ -4,9 +4,8 @@ One row per event, columns EV_* of engine/layout.py: type (0 creation, 1 deletio
 ball-ball, 1 ball-wall), i, j (particle j or wall row), time (s), the unit normal (from j to i),
 both bodies' velocities (m/s) and spins (rad/s; a wall's spin is 0), at deletion the last time
 the total normal force was positive and the creation time (s), and the overlap (m; nan: the
-contact ended because its wall was removed). ``record`` serves the 2D whole-law engine,
-``record_slot`` the slot engine in 2D and 3D (3-vectors; 2D rows have zero z components and
-the spin about z in EV_WI / EV_WJ, as the whole-law engine writes them).
+contact ended because its wall was removed). ``record_slot`` writes them in 2D and 3D
+(3-vectors; 2D rows have zero z components and the spin about z in EV_WI / EV_WJ).
 """
 from __future__ import annotations
 
@@ -37,34 +36,7 @@ from granflow.engine.layout import (
     EV_WJ,
     EV_WJX,
     EV_WJY,
-    I_NEVENTS,
 )
-
-
-@njit
-def record(ev, sim_i, etype, kind, i, j, t, nx, ny, vix, viy, wi, vjx, vjy, wj, t_force, t_created,
-           delta):
-    """Append one event row; the caller checks for room (see kernel: STATUS_EVENTS_FULL)."""
-    k = sim_i[I_NEVENTS]
-    if k >= ev.shape[0]:
-        return
-    ev[k, EV_TYPE] = etype
-    ev[k, EV_KIND] = kind
-    ev[k, EV_I] = i
-    ev[k, EV_J] = j
-    ev[k, EV_T] = t
-    ev[k, EV_NX] = nx
-    ev[k, EV_NY] = ny
-    ev[k, EV_VIX] = vix
-    ev[k, EV_VIY] = viy
-    ev[k, EV_WI] = wi
-    ev[k, EV_VJX] = vjx
-    ev[k, EV_VJY] = vjy
-    ev[k, EV_WJ] = wj
-    ev[k, EV_T_FORCE] = t_force
-    ev[k, EV_T_CREATED] = t_created
-    ev[k, EV_DELTA] = delta
-    sim_i[I_NEVENTS] = k + 1
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)

@@ -54,22 +54,16 @@ class RunUnstable(RuntimeError):
         self.particles = particles
 
 
-def _slots(sim) -> bool:
-    return hasattr(sim, "timestep_hints")
-
-
 def stability_limit(sim) -> tuple[float, str] | None:
     """(largest dt accepted without ``allow_unstable_dt``, s; how it is computed), or None when
-    the run declares nothing to compute it from (a slot-engine run without time-step hints)."""
-    if _slots(sim):
-        hints = sim.timestep_hints()
-        if not hints:
-            return None
-        key = min(hints, key=hints.get)
-        return (UNSTABLE_OVER_HINT * hints[key],
-                f"{UNSTABLE_OVER_HINT:g} x the smallest sub-model time-step hint, {key}'s "
-                f"{hints[key]:.4g} s for the lightest particles")
-    return sim.critical_timestep(), "t_crit = min over particles of sqrt(m / k_particle)"
+    the run declares nothing to compute it from (no sub-model gives a time-step hint)."""
+    hints = sim.timestep_hints()
+    if not hints:
+        return None
+    key = min(hints, key=hints.get)
+    return (UNSTABLE_OVER_HINT * hints[key],
+            f"{UNSTABLE_OVER_HINT:g} x the smallest sub-model time-step hint, {key}'s "
+            f"{hints[key]:.4g} s for the lightest particles")
 
 
 def check_timestep(sim) -> str | None:
@@ -95,24 +89,19 @@ def check_timestep(sim) -> str | None:
 
 
 def _pairs(sim) -> tuple[np.ndarray, np.ndarray]:
+    from granflow.engine import constants as K
+
     st = sim.state
-    n = int(st.sim_i[1])  # I_NPAIRS, the same index in both engines
-    p = st.pairs
-    i, j = (p.i, p.j) if _slots(sim) else (p["i"], p["j"])
-    return i[:n], j[:n]
+    n = int(st.sim_i[K.I_NPAIRS])
+    return st.pairs.i[:n], st.pairs.j[:n]
 
 
 def _periodic(sim) -> list[tuple[int, float]]:
     """(axis, period length in m) of each periodic axis."""
+    from granflow.engine import constants as K
+
     f, iv = sim.state.sim_f, sim.state.sim_i
-    if _slots(sim):
-        from granflow.engine import constants as K
-
-        return [(a, f[K.F_PHI + a] - f[K.F_PLO + a]) for a in range(3) if iv[K.I_PER + a]]
-    from granflow.engine import layout as L
-
-    axes = ((L.I_PER_X, L.F_PX_LO, L.F_PX_HI), (L.I_PER_Y, L.F_PY_LO, L.F_PY_HI))
-    return [(a, f[hi] - f[lo]) for a, (flag, lo, hi) in enumerate(axes) if iv[flag]]
+    return [(a, f[K.F_PHI + a] - f[K.F_PLO + a]) for a in range(3) if iv[K.I_PER + a]]
 
 
 def _third_party(sim):

@@ -30,8 +30,8 @@ import h5py
 import numpy as np
 
 from granflow._version import __version__
+from granflow.engine.constants import F_T, I_NPAIRS, I_NWPAIRS, I_REBUILD, I_STEP
 from granflow.engine.constants import WALL_SEGMENT as K_WALL_SEGMENT
-from granflow.engine.layout import F_T, I_NPAIRS, I_NWPAIRS, I_REBUILD, I_STEP
 from granflow.io import plain
 
 FORMAT = 2

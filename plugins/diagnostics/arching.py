@@ -43,7 +43,7 @@ import numpy as np
 from granflow_plugins.diagnostics._interval import IntervalParams, ordered_x_range
 from pydantic import Field, field_validator
 
-from granflow.engine.layout import FIX_REMOVED, FIX_VX, FIX_VY
+from granflow.engine.constants import FIX_REMOVED, FIX_VX, FIX_VY
 from granflow.plugin_api import Diagnostic, FiniteFloat
 
 DEFAULT_EVERY = 5e-3  # s

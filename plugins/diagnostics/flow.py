@@ -30,7 +30,7 @@ import numpy as np
 from granflow_plugins.diagnostics._interval import IntervalParams, ordered_x_range
 from pydantic import Field, field_validator
 
-from granflow.engine.layout import FIX_VX, FIX_VY
+from granflow.engine.constants import FIX_VX, FIX_VY
 from granflow.plugin_api import Diagnostic, FiniteFloat
 
 COLUMNS = ("count", "cumulative", "rate", "mass", "mass_cumulative", "mass_rate")

@@ -147,13 +147,13 @@ class StateView:
 
     @property
     def contacts(self) -> int:
-        from granflow.engine.layout import I_NCONTACTS
+        from granflow.engine.constants import I_NCONTACTS
 
         return int(self._sim.state.sim_i[I_NCONTACTS])
 
     @property
     def wall_contacts(self) -> int:
-        from granflow.engine.layout import I_NWCONTACTS
+        from granflow.engine.constants import I_NWCONTACTS
 
         return int(self._sim.state.sim_i[I_NWCONTACTS])
 

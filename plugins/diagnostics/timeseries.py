@@ -16,7 +16,7 @@ import numpy as np
 from granflow_plugins.diagnostics._interval import IntervalParams
 from pydantic import Field, field_validator
 
-from granflow.engine.layout import I_NCONTACTS, I_NWCONTACTS
+from granflow.engine.constants import I_NCONTACTS, I_NWCONTACTS
 from granflow.plugin_api import Diagnostic
 
 _PARTICLE = {"x": ("pos", 0), "y": ("pos", 1), "vx": ("vel", 0), "vy": ("vel", 1),

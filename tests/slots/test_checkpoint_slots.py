@@ -60,16 +60,3 @@ def test_interrupted_and_resumed_3d_run_is_bit_identical(tmp_path):
     assert np.array_equal(bal_a, bal_b) and snaps_a == snaps_b
 
 
-@pytest.mark.whole_law  # writes the whole-law checkpoint with that engine
-def test_a_whole_law_checkpoint_does_not_resume_a_slot_config(tmp_path):
-    from tests.conftest import build, two_balls
-
-    out = tmp_path / "two.h5"
-    # the config as written runs on the whole-law engine (the short form's written form)
-    run_experiment(build(two_balls(duration=2e-5)).as_written(), out, echo=lambda *a: None,
-                   progress=False)
-    saved = checkpoint.load(checkpoint.path_for(out))
-    from granflow.engine.slot_simulation import SlotSimulation
-
-    with pytest.raises(checkpoint.CheckpointError, match="whole-law engine"):
-        SlotSimulation(_cfg(-1), restore=saved)

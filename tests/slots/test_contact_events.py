@@ -5,7 +5,6 @@ Closed forms: the Hooke + viscous head-on collision (docs/physics.md, damped osc
 """
 from __future__ import annotations
 
-import copy
 import math
 
 import numpy as np
@@ -14,10 +13,8 @@ import pytest
 from granflow.analysis.analytic import hooke_dashpot_collision
 from granflow.config import validate
 from granflow.engine.slot_simulation import SlotSimulation
-from plugins.diagnostics.collisions import FIELDS
 from tests.conftest import two_balls
 from tests.slots.forms import as_slots
-from tests.whole_law import Simulation
 
 KN = 1e6       # contact stiffness of the 3D runs (N/m): particle springs 2 KN in series
 RHO = 2500.0
@@ -27,31 +24,6 @@ R = 0.01
 def records(sim) -> dict[str, np.ndarray]:
     (diag,) = [d for d in sim.diagnostics if d.name == "collisions"]
     return diag.table()
-
-
-def assert_same_records(a: dict, b: dict, rtol: float) -> None:
-    assert len(a["i"]) == len(b["i"]) > 0
-    order_a = np.lexsort((a["t_create"], a["j"], a["i"], a["kind"]))
-    order_b = np.lexsort((b["t_create"], b["j"], b["i"], b["kind"]))
-    for f in FIELDS:
-        x, y = a[f][order_a], b[f][order_b]
-        scale = max(np.abs(x).max(), 1e-300)
-        assert np.abs(x - y).max() <= rtol * scale, (f, x, y)
-
-
-@pytest.mark.whole_law
-@pytest.mark.parametrize("y1, friction", [(0.0, 0.0), (0.4, 0.3)])
-def test_2d_collision_records_match_the_whole_law_engine(y1, friction):
-    raw = two_balls(beta_n=0.2, friction=friction, y1=y1, spin_fixed=False)
-    legacy = Simulation(validate(copy.deepcopy(raw)))
-    legacy.run()
-    slot_raw = as_slots(raw)
-    slot_raw["diagnostics"] = [{"kind": "collisions"}]
-    slots = SlotSimulation(validate(slot_raw))
-    slots.run()
-    a, b = records(legacy), records(slots)
-    assert len(a["i"]) == 1
-    assert_same_records(a, b, rtol=1e-12)
 
 
 def ball_wall_2d(engine_slots: bool) -> dict:
@@ -70,17 +42,6 @@ def ball_wall_2d(engine_slots: bool) -> dict:
         raw = as_slots(raw)
         raw["diagnostics"] = [{"kind": "collisions"}]
     return raw
-
-
-@pytest.mark.whole_law
-def test_2d_ball_wall_records_match_the_whole_law_engine():
-    legacy = Simulation(validate(ball_wall_2d(False)))
-    legacy.run()
-    slots = SlotSimulation(validate(ball_wall_2d(True)))
-    slots.run()
-    a, b = records(legacy), records(slots)
-    assert len(a["i"]) == 1 and a["kind"][0] == 1
-    assert_same_records(a, b, rtol=1e-12)
 
 
 KN2 = 0.5e8  # contact stiffness of the 2D runs (N/m): the particles' 1e8 N/m in series

@@ -2,12 +2,8 @@
 generated particles, geometry walls, ``start_from`` and the diagnostics of the hopper study
 (unbalanced, wall_forces, porosity, pictures with force chains).
 
-Tolerances: the slot engine given the same law as the whole-law engine computes the same
-forces in another operation order, so the two agree to round-off, which a dense bed amplifies
-step by step: 1e-10 relative after 200 steps of a settling bed of about 90 disks without local
-damping (1e-8 after 1000 steps; local damping's sign(v) switch turns round-off into O(1)
-differences where a velocity component is near zero). Those engine comparisons are marked
-``whole_law`` (skipped once that engine is gone)."""
+(Until 2026-12-21 these runs were also compared with the whole-law engine: docs/slot-engine.md,
+"Migration from the whole-law engine".)"""
 from __future__ import annotations
 
 import copy
@@ -18,8 +14,6 @@ import pytest
 from granflow.config import ConfigError, validate
 from granflow.engine.slot_simulation import SlotSimulation
 from granflow.experiment import build_simulation, evaluate_checks, run_experiment
-from granflow.io import checkpoint
-from tests.whole_law import Simulation
 
 BOX = [[0.0, 0.0], [0.2, 0.0], [0.2, 0.3], [0.0, 0.3], [0.0, 0.0]]
 
@@ -62,11 +56,6 @@ def test_the_short_form_runs_as_slots_and_keeps_the_written_config():
     assert validate(bin_config(), preset=False).contact_model is not None
 
 
-@pytest.mark.whole_law
-def test_the_whole_law_engine_takes_the_written_form():
-    assert isinstance(Simulation(validate(bin_config())).cfg.contact_model.kind, str)
-
-
 def untranslatable() -> dict:
     """Luding with a dashpot-limited Coulomb: no exact slot equivalent."""
     raw = bin_config()
@@ -94,18 +83,6 @@ def test_dt_auto_with_generate_is_pfc_t_crit_of_the_generated_particles():
     assert slots.dt == pytest.approx(0.2 * np.sqrt(slots.state.P.mass.min() / 1e6), rel=1e-12)
 
 
-@pytest.mark.whole_law
-def test_dt_auto_with_generate_is_the_whole_law_engines():
-    """dt: auto resolved after the particles are generated: the same float on both engines
-    (no kernel is compiled: only the engines are built)."""
-    raw = bin_config()
-    raw["integration"] = {"dt": "auto", "safety": 0.2, "duration": 0.1}
-    slots = build_simulation(validate(raw))
-    legacy = Simulation(validate(raw, preset=False))
-    assert isinstance(slots, SlotSimulation)
-    assert slots.dt == legacy.dt > 0.0
-
-
 def test_checks_read_the_config_as_written():
     raw = bin_config(checks=[{"label": "beta_n", "measured": "run.steps",
                               "expected": "damping[0].beta_n * 1000", "rtol": 0.0,
@@ -118,37 +95,6 @@ def test_checks_read_the_config_as_written():
     bad["checks"][0]["expected"] = "damping[3].beta_n"
     with pytest.raises(ConfigError, match="checks.0.expected"):
         validate(bad)
-
-
-@pytest.mark.whole_law
-def test_generated_bed_and_forces_agree_with_the_whole_law_engine():
-    cfg = validate(bin_config())
-    legacy, slots = Simulation(cfg), SlotSimulation(cfg)
-    np.testing.assert_array_equal(slots.state.P.pos, legacy.state.pos)
-    np.testing.assert_array_equal(slots.state.P.rad, legacy.state.rad)
-    for sim in (legacy, slots):
-        sim.start_diagnostics()
-        sim.advance(200)
-    a = legacy.in_config_order(legacy.state.vel)
-    b = slots.in_config_order(slots.state.P.vel)
-    assert np.abs(a - b).max() <= 1e-10 * np.abs(a).max()
-    ca, cb = legacy.contact_network(), slots.contact_network()
-    assert len(ca["i"]) == len(cb["i"]) > 20 and len(cb["wall_i"]) > 5
-
-    def by_ids(sim, c):
-        ids = sim.ids
-        key = np.lexsort((ids[c["j"]], ids[c["i"]]))
-        return c["force"][key]
-
-    fa, fb = by_ids(legacy, ca), by_ids(slots, cb)
-    assert np.abs(fa - fb).max() <= 1e-10 * np.abs(fa).max()
-    wa, wb = legacy.wall_forces(), slots.wall_forces()
-    assert np.abs(wa - wb).max() <= 1e-10 * np.abs(wa).max()
-    ua = legacy.diagnostics[0]
-    ub = slots.diagnostics[0]
-    ua.sample(legacy)
-    ub.sample(slots)
-    assert ub.rows[-1] == pytest.approx(ua.rows[-1], rel=1e-10)
 
 
 @pytest.fixture(scope="module")
@@ -193,54 +139,3 @@ def test_start_from_takes_the_contacts_and_continues_the_run(saved_bin):
     assert np.abs(a - b).max() <= 1e-9 * np.abs(a).max()
 
 
-@pytest.mark.whole_law
-def test_start_from_a_whole_law_checkpoint_takes_particles_contacts_and_walls(tmp_path):
-    cfg = validate(bin_config(integration={"dt": 2e-5, "duration": 0.002}))
-    run_experiment(cfg.as_written(), tmp_path / "old.h5", echo=lambda *a: None,
-                   progress=False)
-    saved = checkpoint.load(tmp_path / "old.checkpoint.h5")
-    assert saved.meta["engine"] == "whole-law"
-    raw = bin_config()
-    raw.pop("generate")
-    raw["start_from"] = {"checkpoint": str(tmp_path / "old.checkpoint.h5")}
-    sim = build_simulation(validate(raw))
-    assert isinstance(sim, SlotSimulation)
-    # the same law (hooke) written in the short form: the contacts come with their history
-    assert sim.adopted_contacts and sim.adopted_walls
-    assert sim.time == 0.0
-    np.testing.assert_array_equal(sim.state.P.pos, saved.state["pos"])
-
-
-@pytest.mark.whole_law
-def test_start_from_a_whole_law_luding_bed_keeps_its_contact_history(tmp_path):
-    """A cohesive bed settled on the whole-law engine continues on the slot engine with its
-    contacts' history (largest overlaps, shear forces): both engines go on alike to 1e-9."""
-    luding = {"grain": {"density": 2500.0, "friction": 0.3, "k1": 1e6, "k2": 2e6, "kc": 2e5,
-                        "ks": 1e6},
-              "steel": {"friction": 0.4, "k1": 1e6, "k2": 2e6, "kc": 2e5, "ks": 1e6}}
-    raw = bin_config(materials=luding, contact_model={"kind": "luding", "f0": 0.05},
-                     integration={"dt": 2e-5, "duration": 0.02}, diagnostics=[])
-    cfg = validate(raw)
-    assert cfg.contact is not None  # luding translates
-    run_experiment(cfg.as_written(), tmp_path / "fill.h5", echo=lambda *a: None,
-                   progress=False)
-    on = bin_config(materials=luding, contact_model={"kind": "luding", "f0": 0.05},
-                    integration={"dt": 2e-5, "duration": 0.004}, diagnostics=[],
-                    start_from={"checkpoint": str(tmp_path / "fill.checkpoint.h5"),
-                                "time": "continue"})
-    on.pop("generate")
-    cfg = validate(on)
-    saved = checkpoint.load(tmp_path / "fill.checkpoint.h5")
-    slots = SlotSimulation(cfg, start=saved)
-    legacy = Simulation(cfg, start=saved)
-    assert slots.adopted_contacts and slots.adopted_walls
-    n = int(slots.state.S.i[1])  # candidate pairs (I_NPAIRS)
-    n_active = int(np.count_nonzero(slots.state.pairs.act[:n]))
-    assert n_active > 20
-    assert n_active == int(np.count_nonzero(legacy.state.pairs["act"][:n]))
-    assert np.abs(slots.state.pairs.hist[:, 0]).max() > 0  # delta_max carried over
-    slots.run()
-    legacy.run()
-    a = legacy.in_config_order(legacy.state.vel)
-    b = slots.in_config_order(slots.state.P.vel)
-    assert np.abs(a - b).max() <= 1e-9 * np.abs(a).max()

@@ -1,6 +1,6 @@
 """Normal-slot ports of the history-dependent laws (hysteretic, luding) against the legacy
-whole-law plugins: same force along a load-unload-reload-pull-off path (marked whole_law:
-skipped once the whole-law engine is gone), exact energy bookkeeping over a closed loop,
+whole-law plugins (still the short form's schemas): same force along a
+load-unload-reload-pull-off path, exact energy bookkeeping over a closed loop,
 symmetric mixing, and parameter validation.
 
 The kernels are driven directly (no engine): the overlap delta(t) is a piecewise-linear path
@@ -11,6 +11,8 @@ import math
 
 import numpy as np
 import pytest
+from granflow_plugins.contact.hysteretic import Hysteretic  # the legacy whole-law plugins
+from granflow_plugins.contact.luding import Luding
 from granflow_plugins.normal.hysteretic import HystereticNormal
 from granflow_plugins.normal.luding import LudingNormal
 from pydantic import ValidationError
@@ -33,12 +35,6 @@ from granflow.abi import (
     O_W_NORMAL,
 )
 from granflow.plugin_api.registry import contract_violations
-
-try:  # the legacy whole-law plugins, compared with in the tests marked whole_law only
-    from granflow_plugins.contact.hysteretic import Hysteretic
-    from granflow_plugins.contact.luding import Luding
-except ImportError:  # retired with the whole-law engine
-    Hysteretic = Luding = None
 
 R_EFF = 5e-3   # m
 M_EFF = 1e-2   # kg
@@ -140,7 +136,6 @@ def f_entry(case):
     return -CASES[case][4].get("f0", 0.0)
 
 
-@pytest.mark.whole_law
 @pytest.mark.parametrize("case", list(CASES))
 def test_matches_legacy_normal_force(case):
     sub, legacy, *_, pts = CASES[case]
@@ -239,7 +234,6 @@ def test_pack_symmetric(case, wall):
     assert len(sub.pack(p, ma, ma, wall)) == len(ab)
 
 
-@pytest.mark.whole_law
 @pytest.mark.parametrize("case", list(CASES))
 @pytest.mark.parametrize("wall", [False, True])
 def test_pack_as_legacy(case, wall):
@@ -331,7 +325,6 @@ CASES_REBOUND = {**CASES, "luding-rebound": (
     LudingNormal, Luding, {**LUD_A, "kc": 1e4}, {**LUD_B, "kc": 1e4}, {"f0": 0.01}, LUD_PATH)}
 
 
-@pytest.mark.whole_law
 @pytest.mark.parametrize("case", list(CASES_REBOUND))
 def test_analytic_collision_as_legacy(case):
     sub, legacy, *_ = CASES_REBOUND[case]

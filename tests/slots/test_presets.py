@@ -1,15 +1,12 @@
 """The short form ``contact_model:`` as a preset of slots (granflow.config.presets).
 
-Each built-in whole law with its mappable options runs on the whole-law engine as given and on
-the slot engine as translated by ``slots_from_whole_law``; positions, velocities and spins
-(and the ``collisions`` records) agree to 1e-12 relative, on an oblique two-ball collision with
-friction and free spins and on a ball thrown obliquely at a 2D wall segment of another
-material. The shipped thesis configs are translated and run likewise. What has no exact slot
-equivalent is refused by name (docs/slot-engine.md, "The short form as a preset").
-
-The engine comparisons are marked ``whole_law`` (skipped once that engine is gone); each row
-also runs on the slot engine alone against what holds without the other engine (the contact
-ends, friction turns the spins, no energy is created).
+Each built-in whole law with its mappable options is translated by ``slots_from_whole_law``
+and runs on the slot engine, on an oblique two-ball collision with friction and free spins and
+on a ball thrown obliquely at a 2D wall segment of another material: the contact is made and
+ends, friction turns the spins, no energy is created. (Until 2026-12-21 each row was also run
+on the whole-law engine and agreed to 1e-12 relative: docs/slot-engine.md, "Migration from the
+whole-law engine".) What has no exact slot equivalent is refused by name (docs/slot-engine.md,
+"The short form as a preset").
 
 Compile cost: each distinct slot combination (normal x damping x fn_crit x rolling x particle
 damping, all with contact events) compiles one kernel per engine; the cases below share seven
@@ -23,15 +20,12 @@ import numpy as np
 import pytest
 
 from granflow.config import validate
-from granflow.config.loader import ConfigError, read_yaml
+from granflow.config.loader import ConfigError
 from granflow.config.presets import slots_from_whole_law
 from granflow.engine.slot_simulation import SlotSimulation
 from granflow.experiment import build_simulation
-from plugins.diagnostics.collisions import FIELDS
-from tests.conftest import CONFIGS, two_balls
-from tests.whole_law import Simulation
+from tests.conftest import two_balls
 
-RTOL = 1e-12
 EVENTS = [{"kind": "collisions"}]
 
 
@@ -144,39 +138,9 @@ CASES = [
 ]
 
 
-def run_both(raw: dict):
-    legacy = Simulation(validate(copy.deepcopy(raw)))
-    legacy.run()
-    slots = SlotSimulation(validate(slots_from_whole_law(raw)))
-    slots.run()
-    return legacy, slots
-
-
 def records(sim) -> dict[str, np.ndarray]:
     (diag,) = [d for d in sim.diagnostics if d.name == "collisions"]
     return diag.table()
-
-
-def assert_same_state(legacy, slots, rtol=RTOL) -> None:
-    assert slots.step == legacy.step > 0
-    a, b = legacy.state, slots.state.P
-    vscale = max(np.abs(a.vel).max(), 1e-300)
-    assert np.abs(b.vel - a.vel).max() <= rtol * vscale
-    assert np.abs(b.omg[:, 0] - a.omg).max() <= rtol * max(np.abs(a.omg).max(), 1.0)
-    assert np.abs(b.pos - a.pos).max() <= rtol * np.abs(a.pos).max()
-
-
-def assert_same_records(a: dict, b: dict, rtol=RTOL) -> None:
-    assert len(a["i"]) == len(b["i"])
-    order_a = np.lexsort((a["t_create"], a["j"], a["i"], a["kind"]))
-    order_b = np.lexsort((b["t_create"], b["j"], b["i"], b["kind"]))
-    for f in FIELDS:
-        x, y = a[f][order_a], b[f][order_b]
-        assert np.array_equal(np.isnan(x), np.isnan(y)), f
-        x, y = x[~np.isnan(x)], y[~np.isnan(y)]
-        if len(x):
-            scale = max(np.abs(x).max(), 1e-300)
-            assert np.abs(x - y).max() <= rtol * scale, (f, x, y)
 
 
 def case_config(law: dict, damping: list, materials: dict, geometry: str) -> dict:
@@ -202,58 +166,6 @@ def test_translated_law_on_the_slot_engine(case, law, damping, materials, geomet
     spin0 = np.array([p.get("spin", 0.0) for p in raw["particles"]])
     assert np.abs(sim.state.P.omg[:, 0] - spin0).max() > 1.0
     assert sim.kinetic_energy() <= ke0 * (1 + 1e-4)
-
-
-@pytest.mark.whole_law
-@pytest.mark.parametrize("geometry", ["pair", "wall"])
-@pytest.mark.parametrize("case, law, damping, materials", CASES)
-def test_translated_law_reproduces_the_whole_law_engine(case, law, damping, materials, geometry):
-    raw = case_config(law, damping, materials, geometry)
-    legacy, slots = run_both(raw)
-    assert_same_state(legacy, slots)
-    a, b = records(legacy), records(slots)
-    assert len(a["i"]) >= 1  # the contact was made and ended
-    assert_same_records(a, b)
-    spin0 = np.array([p.get("spin", 0.0) for p in raw["particles"]])
-    assert np.abs(legacy.state.omg - spin0).max() > 1.0  # friction did act on the spins
-    if law.get("rolling_friction"):
-        spins = legacy.state.omg
-        unrolled = case_config({**law, "rolling_friction": 0.0}, damping, materials, geometry)
-        ref = Simulation(validate(unrolled))
-        ref.run()
-        assert np.abs(ref.state.omg - spins).max() > 1e-6 * np.abs(spins).max()
-
-
-@pytest.mark.whole_law
-def test_dt_auto_is_the_whole_law_engines():
-    """dt: auto on the slot engine uses the sub-models' hints; the preset writes each
-    material's particle stiffness, so the slot engine finds the whole-law engine's
-    safety * min sqrt(m / k_particle) instead (the same float)."""
-    _name, law, damping, materials = CASES[2].values  # hooke, no dashpot
-    raw = with_law(ball_on_wall(speed=5.0), law, damping, materials)
-    raw["integration"] = {"dt": "auto", "safety": 0.1, "duration": 3e-3}
-    translated = slots_from_whole_law(raw)
-    assert translated["integration"]["dt"] == "auto"
-    assert translated["integration"]["particle_stiffness"] == {"ball": 1e8, "steel": 3e8}
-    legacy, slots = run_both(raw)
-    assert slots.dt == legacy.dt
-    assert_same_state(legacy, slots)
-
-
-THESIS = sorted(p.name for p in (CONFIGS / "thesis").glob("case*.yaml"))
-
-
-@pytest.mark.whole_law
-@pytest.mark.parametrize("name", THESIS)
-def test_thesis_configs_translate_and_give_the_same_collisions(name):
-    raw = read_yaml(CONFIGS / "thesis" / name)
-    raw["diagnostics"] = list(EVENTS)  # the contact events only (one kernel per law)
-    raw.pop("checks", None)  # their expressions name the whole-law keys (damping[0].beta_n)
-    if raw["integration"].get("steps", 0) > 2000:
-        raw["integration"]["steps"] = 2000  # case 1 drags for 10,000 steps: 2,000 suffice
-    legacy, slots = run_both(raw)
-    assert_same_state(legacy, slots)
-    assert_same_records(records(legacy), records(slots))
 
 
 # -- what has no exact slot equivalent ------------------------------------------------------
