@@ -9,7 +9,7 @@ a disk touches a segment when its centre is closer than its radius. Pairs come f
 ``cKDTree`` when scipy is installed, else from a numpy cell list (same result).
 
 ``state_walls(sim)`` is the one engine-dependent accessor: the wall segments present now, with
-the wall id of each, from either engine's state. Lengths in m, forces in N.
+the wall id of each, from the engine's state. Lengths in m, forces in N.
 """
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """Where the particles given one by one start, checked against the domain and the walls before
-anything is compiled (both engines, 2D and 3D).
+anything is compiled (2D and 3D).
 
 A particle that starts where the run cannot sensibly begin is a config error, not something
 the engine quietly copes with:

@@ -15,7 +15,7 @@ dashpot off while sliding, full-radius lever arms): docs/physics.md.
 ``granflow.config.validate`` applies the translation to every short-form config it can
 translate exactly and refuses a third-party whole law (``ThirdPartyWholeLaw``) and a built-in
 one with an option the slots cannot reproduce (``NoSlotEquivalent``); the other untranslated
-cases (a third-party contact-scope damping) stay on the whole-law engine while it exists.
+cases (a third-party contact-scope damping) are refused by ``validate`` (no engine runs them).
 """
 from __future__ import annotations
 

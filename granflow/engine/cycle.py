@@ -541,8 +541,8 @@ def _wall_chunk(c, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk):
     s_normal = 0.0
     s_damp = 0.0
     n_act = 0
-    # chunks hold whole particles: a particle's triangle contacts are merged before they are
-    # evaluated (engine/mesh_merge.py)
+    # chunks hold whole particles: in 3D a particle's triangle contacts are merged before they
+    # are evaluated (engine/mesh_merge.py; 2D polylines are not merged)
     drop = stack_array(MAX_BLOCK)
     slots = stack_array(N_SCRATCH)
     k0 = 0 if c == 0 else _next_particle(q_i, npairs, c * npairs // nch)
@@ -555,10 +555,12 @@ def _wall_chunk(c, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk):
             q_wt[k, a] = 0.0
         i = q_i[k]
         w = q_w[k]
-        if k == k0 or i != q_i[k - 1]:
+        if DIM == 3 and (k == k0 or i != q_i[k - 1]):  # particle i's first wall candidate
             b0 = k
-            ndrop = _merge_triangle_contacts(b0, _block_end(q_i, npairs, k), i, P, W, wpairs,
-                                             wrng, f, iv, drop, slots)
+            ndrop = 0
+            if k + 1 < npairs and q_i[k + 1] == i:  # several: compare its triangle contacts
+                ndrop = _merge_triangle_contacts(b0, _block_end(q_i, npairs, k), i, P, W,
+                                                 wpairs, wrng, f, iv, drop, slots)
         if SINK and fix[i] & K.FIX_REMOVED:  # fell into the sink: its wall contacts end
             if EVENTS and q_act[k]:
                 _end_event(ev, iv, 1, i, w, t, q_cf, k, K.CF_TF_WALL, q_t0, _v3(vel, i),
@@ -578,7 +580,7 @@ def _wall_chunk(c, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk):
             # periodic domain: the wall's nearest copy (a plane has none)
             qx, qy, qz = _image_point(wkind[w], wgeo, w, pos[i, 0], pos[i, 1], pz, f, iv)
             nx, ny, nz, dist = _wall_normal(wkind[w], wgeo, w, qx, qy, qz)
-        dropped = ndrop > 0 and k - b0 < MAX_BLOCK and drop[k - b0] != 0.0
+        dropped = DIM == 3 and ndrop > 0 and k - b0 < MAX_BLOCK and drop[k - b0] != 0.0
         if wact[w] == 0 or dist >= ri + wrng[mi, mw] or dropped:
             if EVENTS and q_act[k]:
                 _end_event(ev, iv, 1, i, w, t, q_cf, k, K.CF_TF_WALL, q_t0, _v3(vel, i),

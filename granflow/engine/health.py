@@ -157,7 +157,7 @@ class HealthMonitor:
     def _check(self, before_run: bool) -> None:
         sim = self.sim
         st = sim.state
-        live = (st.fix & FIX_REMOVED) == 0  # fell into the sink (the same bit in both engines)
+        live = (st.fix & FIX_REMOVED) == 0  # fell into the sink
         self.checks += 1
         early, self.last_step = self.last_step == 0, sim.step
         placed = ("particles placed overlapping (check the positions and radii), or "

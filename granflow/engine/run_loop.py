@@ -66,7 +66,7 @@ def step_count(integ, dt: float) -> int:
 
 
 class RunLoop:
-    """The run loop and its bookkeeping, one implementation for both engines."""
+    """The run loop and its bookkeeping (the engine class mixes it in)."""
 
     SERIAL_BELOW = 1000  # particles; fewer run on one thread (a parallel region costs ~5 us)
     RESORT_BELOW = 1000  # particles; fewer are never re-sorted (nothing to gain)

@@ -2,7 +2,7 @@
 ``contact:`` section, fuse the cycle, drive it in chunks between diagnostic samples.
 
 Nothing here runs per particle or per contact. The run loop itself (chunking, sampling,
-Ctrl-C, checkpoints) is ``granflow.engine.run_loop``, shared with the whole-law engine.
+Ctrl-C, checkpoints) is ``granflow.engine.run_loop``.
 """
 from __future__ import annotations
 

@@ -85,11 +85,11 @@ class SlotState:
                          ev=np.zeros((max(256, 2 * cap) if events else 1, N_EV)))
 
     # convenient names (the same arrays as in the bundles; sim_f / sim_i: the scalars, with
-    # the whole-law engine's indices for the shared quantities)
+    # the names older code and diagnostics use)
     def __getattr__(self, name):
         if name in ("sim_f", "sim_i"):
             return getattr(self.__dict__["S"], name[-1])
-        if name in _SEGMENT_VIEWS:  # 2D walls as the whole-law engine names them (views)
+        if name in _SEGMENT_VIEWS:  # 2D walls as segments wa, wb, wact (views of W.geo, W.act)
             W = self.__dict__["W"]
             return W.act if name == "wact" else W.geo[:, _SEGMENT_VIEWS[name]]
         for bundle in ("P", "W"):

@@ -23,7 +23,7 @@ N_AROUND = 32
 
 
 def segment_cells(a: np.ndarray, b: np.ndarray, active: np.ndarray):
-    """The whole-law engine's wall segments (a, b: (S, 2) end points; active: (S,) flags) as
+    """2D wall segments (a, b: (S, 2) end points; active: (S,) flags) as
     (points, cells, row): one cell per present segment."""
     rows = np.flatnonzero(np.asarray(active) != 0)
     points = np.empty((2 * len(rows), 2))

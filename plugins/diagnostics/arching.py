@@ -20,7 +20,7 @@ With ``pictures: true`` a force-chain picture of the outlet region is written wh
 forms and when it breaks (``<output stem>_arches/arch_<k>_formed.png`` / ``_broken.png``): the
 disks in grey, the arch's disks in red, and a line between the centres of every pair in
 contact, of width proportional to the contact force from the engine's ``contact_network()``
-accessor (both engines; ``pictures: true`` asks for the "contact_forces" capability, as the
+accessor (``pictures: true`` asks for the "contact_forces" capability, as the
 ``pictures`` diagnostic's force chains do), or to the overlap where an engine keeps no
 contact forces (the picture's title says which).
 
@@ -316,7 +316,7 @@ class Arching(Diagnostic):
 
 def _chains(sim, net):
     """Force-chain segments and widths: the contact forces of the engine's accessor
-    ``sim.contact_network()`` (both engines; kept because ``pictures: true`` asks for the
+    ``sim.contact_network()`` (kept because ``pictures: true`` asks for the
     "contact_forces" capability), else the overlaps (m) of the geometric network."""
     try:
         from granflow_plugins.diagnostics.pictures import Pictures

@@ -145,7 +145,7 @@ class Pictures(Diagnostic):
 
     @staticmethod
     def walls(sim) -> np.ndarray:
-        """(S, 2, 2) wall segments present now (m), on either engine (2D)."""
+        """(S, 2, 2) wall segments present now (m; 2D)."""
         from granflow.viz.frames import wall_segments
 
         st = sim.state

@@ -134,9 +134,13 @@ def _clip_convex(subject, clip):
 @given(st.lists(st.tuples(coord, coord), min_size=3, max_size=3),
        st.floats(0.0, 2 * np.pi), st.floats(0.1, 3.0))
 @example(tri=[(1.0, 0.0), (5e-324, 0.0), (5e-324, 1.0)], angle=0.0, size=0.25)  # subnormal x
+@example(tri=[(0.0, -1e-05), (1.0, 1.0), (0.0, 0.0)], angle=0.0, size=2.0)  # thin: round-off
+@example(tri=[(0.0, 0.0), (0.0, 1e-05), (1.0, 1.0)], angle=0.0, size=1.0)
 def test_intersection_area_equals_convex_clipping_to_round_off(tri, angle, size):
     """shapely's intersection of a triangle with a rotated rectangle against an independent
-    exact construction (both convex): equal to 1e-12 of the triangle's area."""
+    exact construction (both convex): equal to 1e-12 of the triangle's area, or to the
+    round-off of an area computed from coordinates of size L (16 eps L^2: a thin triangle of
+    area 5e-6 with unit coordinates differs by 3e-17, above 1e-12 of its area)."""
     tri = np.array(tri)
     if polygon.area(tri) < 1e-6:
         return
@@ -144,9 +148,10 @@ def test_intersection_area_equals_convex_clipping_to_round_off(tri, angle, size)
     rect = np.array([[-1.0, -0.5], [1.0, -0.5], [1.0, 0.5], [-1.0, 0.5]]) * size
     rect = rect @ np.array([[c, s], [-s, c]])
     expected = _clip_convex(tri, rect)
-    assert abs(polygon.intersection_area(tri, rect) - expected) <= 1e-12 * polygon.area(tri)
-    assert abs(polygon.intersection_area(rect[::-1], tri[::-1]) - expected) <= (
-        1e-12 * polygon.area(tri))
+    extent = max(np.abs(tri).max(), np.abs(rect).max())
+    tol = 1e-12 * polygon.area(tri) + 16 * np.finfo(float).eps * extent**2
+    assert abs(polygon.intersection_area(tri, rect) - expected) <= tol
+    assert abs(polygon.intersection_area(rect[::-1], tri[::-1]) - expected) <= tol
 
 
 def test_intersection_area_refuses_a_polygon_with_crossing_edges():
