@@ -46,3 +46,25 @@ WallPairs = namedtuple("WallPairs", "i w act hist t0 t1 cf wf wt")
 Index = namedtuple("Index", "istart jstart jlist wstart cell_head cell_next")
 Tables = namedtuple("Tables", "coef wcoef mu wmu rng wrng pdc hist_init drvc drvfb link")
 Scalars = namedtuple("Scalars", "f i en_acc en_last en_state ev")
+
+
+def search_bundles(pos, rad, kind, geo, fix=None, act=None):
+    """Particles and Walls bundles holding just what the neighbour searches read (positions
+    (N, D) m, radii m, fixity bits; wall kinds, geometry rows, presence), the other fields
+    zero: for tests and benchmarks of the searches alone. The engine's own bundle types, so
+    numba's cached search functions see no foreign type."""
+    import numpy as np
+
+    n, dim = pos.shape
+    nr = 3 if dim == 3 else 1
+    nw = len(kind)
+    z = np.zeros
+    P = Particles(pos=pos, vel=z((n, dim)), omg=z((n, nr)), frc=z((n, dim)), trq=z((n, nr)),
+                  rad=rad, mass=np.ones(n), inertia=np.ones(n), mat=z(n, np.int64),
+                  fix=z(n, np.int64) if fix is None else fix, pos_ref=pos.copy(),
+                  vel_old=z((n, dim)), omg_old=z((n, nr)), fdamp=z((n, dim + nr)))
+    W = Walls(kind=kind, geo=geo, vel=z((nw, 3)), vel_old=z((nw, 3)), base=z((nw, 3)),
+              mat=z(nw, np.int64), act=np.ones(nw, np.int64) if act is None else act,
+              t_remove=np.full(nw, np.inf), disp=z(nw), frc=z((nw, 3)),
+              drv=np.full(nw, -1, np.int64), drow=z(nw, np.int64))
+    return P, W

@@ -63,11 +63,12 @@ def sanitise_engine_cache() -> None:
         h.update(p.name.encode())
         h.update(p.read_bytes())
     digest = h.hexdigest()
-    from granflow.engine import frame, loop, mesh_merge, step, verlet, walls
+    from granflow.engine import frame, loop, mesh_merge, step, verlet, wall_bins, walls
 
     cached = (verlet.rebuild, step.energy_pass, step.remove_walls, walls.wall_normal,
               walls.image_point, walls.translate, walls.closest_on_triangle,
-              mesh_merge.block_end, mesh_merge.merge_triangle_contacts, frame.tangent_basis,
+              mesh_merge.block_end, mesh_merge.merge_triangle_contacts,
+              wall_bins.wall_box, wall_bins.find_wall_pairs_binned, frame.tangent_basis,
               frame.kinematics, frame.slot_torque, loop.run_chunk, loop.n_chunks, loop.blocks,
               loop.pair_blocks, loop.wall_blocks, loop.particle_blocks, loop.pair_phase,
               loop.wall_phase, loop.particle_phase)

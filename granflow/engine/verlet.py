@@ -35,7 +35,7 @@ from granflow.engine.constants import (
     STATUS_GROW_WPAIRS,
 )
 from granflow.engine.rows import copy_row, fill_1d, fill_row, set_row
-from granflow.engine.walls import image_point, wall_normal
+from granflow.engine.wall_bins import find_wall_pairs_binned
 
 
 @njit
@@ -186,27 +186,10 @@ def find_pairs(P, idx, f, iv, out_i, out_j, out_sh):
 @njit
 def find_wall_pairs(P, W, f, iv, out_i, out_w):
     """Candidate ball-wall pairs sorted by (i, wall); the count or -1. In a periodic domain a
-    particle is a candidate of a wall's nearest copy (walls.image_point)."""
-    pos = P.pos
-    dim = pos.shape[1]
-    extra = f[F_RANGE] + f[F_SKIN]
-    cap = out_i.shape[0]
-    count = 0
-    for i in range(pos.shape[0]):
-        if P.fix[i] & FIX_REMOVED:
-            continue
-        pz = pos[i, 2] if dim == 3 else 0.0
-        for w in range(W.kind.shape[0]):
-            if W.act[w] == 0:
-                continue
-            qx, qy, qz = image_point(W.kind[w], W.geo, w, pos[i, 0], pos[i, 1], pz, f, iv)
-            _nx, _ny, _nz, dist = wall_normal(W.kind[w], W.geo, w, qx, qy, qz)
-            if dist < P.rad[i] + extra:
-                if count < cap:
-                    out_i[count] = i
-                    out_w[count] = w
-                count += 1
-    if count > cap:
+    particle is a candidate of a wall's nearest copy (walls.image_point); the walls a
+    particle tests come from a grid of wall bins (engine/wall_bins.py)."""
+    count = find_wall_pairs_binned(P, W, f, iv, out_i, out_w)
+    if count > out_i.shape[0]:
         iv[I_STATUS] = STATUS_GROW_WPAIRS
         iv[I_NEEDED] = count
         return -1
