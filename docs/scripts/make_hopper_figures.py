@@ -2,6 +2,7 @@
 
     python docs/scripts/make_hopper_figures.py            # the small hopper (10-40 min, 1 thread)
     python docs/scripts/make_hopper_figures.py --only fill,discharge   # those runs' figures
+    python docs/scripts/make_hopper_figures.py --full-only  # the full-size runs' figures alone
     python docs/scripts/make_hopper_figures.py --full     # also plot the full-size runs, if
                                                           # runs/hopper/{fill,discharge}.h5 exist
 
@@ -129,6 +130,8 @@ def last_frame(name: str, fig_name: str, root: str = "runs/hopper/small") -> Non
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--full", action="store_true", help="also plot the full-size runs")
+    ap.add_argument("--full-only", action="store_true", help="plot the full-size runs only "
+                    "(no small-hopper runs or figures)")
     ap.add_argument("--keep", action="store_true", help="keep small-hopper outputs that exist")
     ap.add_argument("--only", help="comma-separated runs (e.g. fill,discharge): run only these "
                     "and draw only the figures made from them alone")
@@ -142,6 +145,8 @@ def main(argv=None) -> int:
         if unknown:
             ap.error(f"--only: unknown runs {', '.join(unknown)} (runs: {', '.join(names)})")
         names = [n for n in names if n in only]
+    if args.full_only:
+        return full_figures()
     run_all(skip_existing=args.keep, names=names)
     from granflow.viz.flow_curves import plot_flow_curves
 
@@ -160,18 +165,25 @@ def main(argv=None) -> int:
         if name in names:
             snapshots(name, [0.0, 0.5, 1.0, 1.6], f"small_{name}_snapshots")
     print("\n".join(flow_table([n for n in names if n.startswith("discharge")])))
-    if args.full:
-        full = ROOT / "runs" / "hopper"
-        if not (full / "discharge.h5").exists():
-            print("no runs/hopper/discharge.h5: run configs/hopper/fill.yaml and "
-                  "discharge.yaml first", file=sys.stderr)
-            return 1
-        plot_flow_curves([full / "discharge.h5"], ["full size, insert, no vibration"],
-                         out=OUT / "full_flow_cumulative.png",
-                         title="full-size hopper (9,515 disks): discharge")
-        last_frame("fill", "full_fill", root="runs/hopper")
-        snapshots("discharge", [0.0, 0.5, 1.0], "full_discharge_snapshots", root="runs/hopper")
-        print("\n".join(flow_table(["discharge"], root="runs/hopper")))
+    return full_figures() if args.full else 0
+
+
+def full_figures() -> int:
+    """The full-size hopper's figures from runs/hopper/{fill,discharge}.h5 (configs/hopper/
+    fill.yaml and discharge.yaml, run first: about an hour on one core)."""
+    from granflow.viz.flow_curves import plot_flow_curves
+
+    full = ROOT / "runs" / "hopper"
+    if not (full / "discharge.h5").exists():
+        print("no runs/hopper/discharge.h5: run configs/hopper/fill.yaml and "
+              "discharge.yaml first", file=sys.stderr)
+        return 1
+    plot_flow_curves([full / "discharge.h5"], ["full size, insert, no vibration"],
+                     out=OUT / "full_flow_cumulative.png",
+                     title="full-size hopper (9,515 disks): discharge")
+    last_frame("fill", "full_fill", root="runs/hopper")
+    snapshots("discharge", [0.0, 0.5, 1.0], "full_discharge_snapshots", root="runs/hopper")
+    print("\n".join(flow_table(["discharge"], root="runs/hopper")))
     return 0
 
 
