@@ -19,20 +19,7 @@ import math
 import numpy as np
 from numba import njit
 
-from granflow.engine.constants import (
-    F_PHI,
-    F_PLO,
-    F_RANGE,
-    F_RMAX,
-    F_SKIN,
-    FIX_REMOVED,
-    I_PER,
-    WALL_ANNULUS,
-    WALL_CONE,
-    WALL_CYLINDER,
-    WALL_SEGMENT,
-    WALL_TRIANGLE,
-)
+from granflow.engine import constants as K
 from granflow.engine.walls import image_point, wall_normal
 
 MAX_CELLS_PER_WALL = 4096  # a wall whose box covers more cells is tested by every particle
@@ -44,15 +31,15 @@ def wall_box(kind, geo, row, dim):
     kinds (planes, infinite cylinders) give bounded False."""
     lo = np.full(3, np.inf)
     hi = np.full(3, -np.inf)
-    if kind == WALL_SEGMENT or kind == WALL_TRIANGLE:
-        npts = 2 if kind == WALL_SEGMENT else 3
+    if kind == K.WALL_SEGMENT or kind == K.WALL_TRIANGLE:
+        npts = 2 if kind == K.WALL_SEGMENT else 3
         for p in range(npts):
             for a in range(3):
-                x = geo[row, 3 * p + a] if a < dim or kind == WALL_TRIANGLE else 0.0
+                x = geo[row, 3 * p + a] if a < dim or kind == K.WALL_TRIANGLE else 0.0
                 lo[a] = min(lo[a], x)
                 hi[a] = max(hi[a], x)
         return lo, hi, True
-    if kind == WALL_CYLINDER:
+    if kind == K.WALL_CYLINDER:
         half = geo[row, 7]
         if not math.isfinite(half):
             return lo, hi, False
@@ -61,12 +48,12 @@ def wall_box(kind, geo, row, dim):
             lo[a] = geo[row, a] - ext
             hi[a] = geo[row, a] + ext
         return lo, hi, True
-    if kind == WALL_ANNULUS:
+    if kind == K.WALL_ANNULUS:
         for a in range(3):
             lo[a] = geo[row, a] - geo[row, 7]
             hi[a] = geo[row, a] + geo[row, 7]
         return lo, hi, True
-    if kind == WALL_CONE:
+    if kind == K.WALL_CONE:
         s0, s1, r0, slope = geo[row, 8], geo[row, 9], geo[row, 6], geo[row, 7]
         rmax = max(abs(r0 + slope * s0), abs(r0 + slope * s1))
         for a in range(3):
@@ -91,20 +78,20 @@ def _grid(P, f, iv, reach):
     per = np.zeros(3, np.bool_)
     n = 0
     for i in range(pos.shape[0]):
-        if not P.fix[i] & FIX_REMOVED:
+        if not P.fix[i] & K.FIX_REMOVED:
             n += 1
     for a in range(dim):
-        per[a] = iv[I_PER + a] != 0
+        per[a] = iv[K.I_PER + a] != 0
         if per[a]:
-            length = f[F_PHI + a] - f[F_PLO + a]
-            lo[a] = f[F_PLO + a]
+            length = f[K.F_PHI + a] - f[K.F_PLO + a]
+            lo[a] = f[K.F_PLO + a]
             nc[a] = max(1, int(length / (2.0 * reach)))
             h[a] = length / nc[a]
             continue
         a_lo = np.inf
         a_hi = -np.inf
         for i in range(pos.shape[0]):
-            if P.fix[i] & FIX_REMOVED:
+            if P.fix[i] & K.FIX_REMOVED:
                 continue
             a_lo = min(a_lo, pos[i, a])
             a_hi = max(a_hi, pos[i, a])
@@ -117,7 +104,7 @@ def _grid(P, f, iv, reach):
         for a in range(dim):
             if nc[a] > 1:
                 nc[a] = (nc[a] + 1) // 2
-                h[a] = h[a] * 2.0 if not per[a] else (f[F_PHI + a] - f[F_PLO + a]) / nc[a]
+                h[a] = h[a] * 2.0 if not per[a] else (f[K.F_PHI + a] - f[K.F_PLO + a]) / nc[a]
     return lo, h, nc, per
 
 
@@ -146,7 +133,7 @@ def find_wall_pairs_binned(P, W, f, iv, out_i, out_w):
     pos = P.pos
     dim = pos.shape[1]
     nw = W.kind.shape[0]
-    reach = f[F_RMAX] + f[F_RANGE] + f[F_SKIN]
+    reach = f[K.F_RMAX] + f[K.F_RANGE] + f[K.F_SKIN]
     lo, h, nc, per = _grid(P, f, iv, reach)
     ncell = nc[0] * nc[1] * nc[2]
     # walls tested by every particle (unbounded, or too big to enter), in row order
@@ -201,7 +188,7 @@ def find_wall_pairs_binned(P, W, f, iv, out_i, out_w):
     cap = out_i.shape[0]
     n = 0
     for i in range(pos.shape[0]):
-        if P.fix[i] & FIX_REMOVED:
+        if P.fix[i] & K.FIX_REMOVED:
             continue
         c = _particle_cell(pos, i, dim, lo, h, nc)
         # merge the cell's walls and the always-tested ones, both in row order
@@ -222,7 +209,7 @@ def find_wall_pairs_binned(P, W, f, iv, out_i, out_w):
             pz = pos[i, 2] if dim == 3 else 0.0
             qx, qy, qz = image_point(W.kind[w], W.geo, w, pos[i, 0], pos[i, 1], pz, f, iv)
             _nx, _ny, _nz, dist = wall_normal(W.kind[w], W.geo, w, qx, qy, qz)
-            if dist < P.rad[i] + f[F_RANGE] + f[F_SKIN]:
+            if dist < P.rad[i] + f[K.F_RANGE] + f[K.F_SKIN]:
                 if n < cap:
                     out_i[n] = i
                     out_w[n] = w
