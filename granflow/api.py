@@ -307,15 +307,11 @@ class Simulation:
         the config (else the terms stay 0)."""
         return self.engine.energies()
 
-    # -- contacts and walls (slot engine) ------------------------------------------------------
-    def _slot_state(self, what: str):
-        return self.engine.state
-
+    # -- contacts and walls --------------------------------------------------------------------
     @property
     def wall_ids(self) -> list[str]:
         """The wall id of each wall primitive (a polyline has a segment per pair of points,
         a mesh a triangle per face), in the engine's order."""
-        self._slot_state("walls")
         return list(self.engine.wall_ids)
 
     def contacts(self) -> dict[str, np.ndarray]:
@@ -327,7 +323,7 @@ class Simulation:
         from j, when the engine keeps per-pair forces (the parallel cycle, threads > 1, or a
         diagnostic that needs them, e.g. ``unbalanced``; the one-thread cycle otherwise adds
         them directly and keeps none)."""
-        st = self._slot_state("contacts")
+        st = self.engine.state
         p = st.pairs
         n = int(st.S.i[K.I_NPAIRS])
         on = np.flatnonzero(p.act[:n])
@@ -346,7 +342,7 @@ class Simulation:
         ``particle`` (config order), ``wall`` (wall id), ``primitive`` (row of
         `wall_ids`), ``force`` (K, 3) N and ``torque`` (K, 3) N m, the wall's force and
         torque on the particle (2D: z = 0; the torque about z in column 0)."""
-        st = self._slot_state("wall contacts")
+        st = self.engine.state
         q = st.wpairs
         n = int(st.S.i[K.I_NWPAIRS])
         on = np.flatnonzero(q.act[:n])
@@ -359,7 +355,7 @@ class Simulation:
     def wall_forces(self) -> dict[str, np.ndarray]:
         """The particles' force on each wall (3,) N at the last force evaluation, summed over
         the wall's primitives, by wall id (2D: z = 0)."""
-        st = self._slot_state("wall forces")
+        st = self.engine.state
         out: dict[str, np.ndarray] = {}
         for k, wid in enumerate(self.engine.wall_ids):
             out[wid] = out.get(wid, np.zeros(3)) + st.W.frc[k]

@@ -179,9 +179,7 @@ def _hms(seconds: float) -> str:
 
 def threads_line(sim) -> str:
     """Which threading layer ran the cycle, on how many threads (engine/threads.py)."""
-    sel = sim.selection
-    parallel = getattr(sel, "parallel", not getattr(sel, "events", False))
-    return report_line(sim.threads, parallel, getattr(sim, "thread_choice", None))
+    return report_line(sim.threads, sim.selection.parallel, getattr(sim, "thread_choice", None))
 
 
 def build_simulation(cfg, registry=None, restore=None) -> SlotSimulation:

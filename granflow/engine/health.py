@@ -23,6 +23,7 @@ import time
 
 import numpy as np
 
+from granflow.engine import constants as K
 from granflow.engine.constants import FIX_REMOVED
 
 # The slot engine's hints are accurate steps (t_c / 20 for Hooke, Hertz and linear_history,
@@ -89,8 +90,6 @@ def check_timestep(sim) -> str | None:
 
 
 def _pairs(sim) -> tuple[np.ndarray, np.ndarray]:
-    from granflow.engine import constants as K
-
     st = sim.state
     n = int(st.sim_i[K.I_NPAIRS])
     return st.pairs.i[:n], st.pairs.j[:n]
@@ -98,8 +97,6 @@ def _pairs(sim) -> tuple[np.ndarray, np.ndarray]:
 
 def _periodic(sim) -> list[tuple[int, float]]:
     """(axis, period length in m) of each periodic axis."""
-    from granflow.engine import constants as K
-
     f, iv = sim.state.sim_f, sim.state.sim_i
     return [(a, f[K.F_PHI + a] - f[K.F_PLO + a]) for a in range(3) if iv[K.I_PER + a]]
 

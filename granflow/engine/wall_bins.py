@@ -195,17 +195,13 @@ def find_wall_pairs_binned(P, W, f, iv, out_i, out_w):
         a = count[c]
         a_end = count[c + 1]
         b = 0
-        last = -1
-        while a < a_end or b < n_always:
+        while a < a_end or b < n_always:  # a wall is in one list, at most once
             if b >= n_always or (a < a_end and walls[a] < always[b]):
                 w = walls[a]
                 a += 1
             else:
                 w = always[b]
                 b += 1
-            if w == last:  # a wall entered twice in one cell (its copies wrapped onto it)
-                continue
-            last = w
             pz = pos[i, 2] if dim == 3 else 0.0
             qx, qy, qz = image_point(W.kind[w], W.geo, w, pos[i, 0], pos[i, 1], pz, f, iv)
             _nx, _ny, _nz, dist = wall_normal(W.kind[w], W.geo, w, qx, qy, qz)

@@ -247,10 +247,7 @@ def adopt(sim, saved: Saved, full: bool) -> None:
     """
     st = sim.state
     saved_slots = saved.meta.get("engine", "whole-law") == "slots"
-    if not saved_slots and not full:  # an older run's state: particles and walls
-        _adopt_slots(sim, saved)
-        return
-    if not saved_slots:
+    if full and not saved_slots:
         raise CheckpointError(f"{saved.path}: saved by the whole-law engine, which granflow no "
                               "longer has, so the run cannot be resumed; a config's start_from "
                               "can still start a new run from its particles and contacts")
@@ -298,8 +295,9 @@ def adopt(sim, saved: Saved, full: bool) -> None:
                                       f"has '{d.name}'")
             d.restore_state(state)
         return
-    sim.ids = np.array(saved.ids)
-    sim.slot_of = np.array(saved.slot_of)
+    if saved_slots:  # an older run's state (whole-law engine) keeps this run's order
+        sim.ids = np.array(saved.ids)
+        sim.slot_of = np.array(saved.slot_of)
     _adopt_slots(sim, saved)
 
 
