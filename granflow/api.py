@@ -332,7 +332,7 @@ class Simulation:
         if p.cf.shape[1]:
             out["normal"] = p.cf[on, K.CF_N:K.CF_N + 3]
         if p.pf.shape[1] >= self.dimension:
-            out["force"] = p.pf[on, :self.dimension]
+            out["force"] = p.pf[st.idx.jrow[on], :self.dimension]  # rows in j's order
         elif self.engine.selection.forces:
             out["force"] = p.cf[on, K.CF_F:K.CF_F + self.dimension]
         return {k: _read_only(np.array(v)) for k, v in out.items()}

@@ -23,7 +23,9 @@ half the overlap (for the contact-point lever arm).
 ``WallPairs``: i, w, act, hist, t0, t1, cf, wf (cap, 3) the wall's force on particle i (N) and
 wt (cap, 3) its torque on i (N m; 2D: column 0, about z).
 
-``Index``: the per-particle CSR index of the pair lists and the linked cells.
+``Index``: the per-particle CSR index of the pair lists (istart, jstart, wstart; jrow[k] the
+row of pair k among the pairs of its second particle j, jstart[j] <= jrow[k] < jstart[j + 1])
+and the linked cells.
 ``Tables``: per material pair coefficients of all slots (coef, wcoef), friction (mu, wmu),
 interaction ranges (rng, wrng), particle-damping coefficients, fresh history row, and the
 wall drivers' packed parameters (drvc, a row per config entry), what a feedback driver
@@ -43,7 +45,7 @@ Particles = namedtuple("Particles", "pos vel omg frc trq rad mass inertia mat fi
 Walls = namedtuple("Walls", "kind geo vel vel_old base mat act t_remove disp frc drv drow")
 Pairs = namedtuple("Pairs", "i j sh act hist t0 t1 cf pf")
 WallPairs = namedtuple("WallPairs", "i w act hist t0 t1 cf wf wt")
-Index = namedtuple("Index", "istart jstart jlist wstart cell_head cell_next")
+Index = namedtuple("Index", "istart jstart jrow wstart cell_head cell_next")
 Tables = namedtuple("Tables", "coef wcoef mu wmu rng wrng pdc hist_init drvc drvfb link")
 Scalars = namedtuple("Scalars", "f i en_acc en_last en_state ev")
 

@@ -78,6 +78,7 @@ twisting_kernel = njit(inline="always")(twisting_kernel.py_func)
 DIM = 3                     # 2: disks in the x-y plane; 3: spheres
 NR = 3                      # rotational components: 1 in 2D (about z), 3 in 3D
 ENERGY = True               # energy bookkeeping every step
+RANGED = False              # a slot acts beyond touch (SubModel.interaction_range, e.g. Luding)
 ROLLING = False             # a rolling slot is present
 TWISTING = False            # a twisting slot is present (3D)
 NEED_A = False              # the engine computes a = sqrt(R_eff delta) for the slots
@@ -266,6 +267,7 @@ def _pair_chunk(c, nch, P, pairs, idx, tab, f, iv, ev, dt, chunk):
     p_t1 = pairs.t1
     p_cf = pairs.cf
     p_pf = pairs.pf
+    jrow = idx.jrow
     frc = P.frc
     trq = P.trq
     coef = tab.coef
@@ -299,11 +301,12 @@ def _pair_chunk(c, nch, P, pairs, idx, tab, f, iv, ev, dt, chunk):
             mi = mat[i]
             mj = mat[j]
             rsum = rad[i] + rad[j]
-            lim = rsum + rng[mi, mj]
+            lim = rsum + rng[mi, mj] if RANGED else rsum
             if d2 >= lim * lim or d2 == 0.0 or (SINK and (fix[i] | fix[j]) & K.FIX_REMOVED):
-                if not DIRECT:
+                if not DIRECT and p_act[k]:  # its force row back to zero (rows of pairs that
+                    r = jrow[k]              # do not touch are zero: pass 2 reads every row)
                     for col in range(NPF):  # a constant width: plain stores, no memset call
-                        p_pf[k, col] = 0.0
+                        p_pf[r, col] = 0.0
                 if EVENTS and p_act[k]:
                     _end_event(ev, iv, 0, i, j, t, p_cf, k, K.CF_TF_PAIR, p_t0, _v3(vel, i),
                                _w3(omg, i), _v3(vel, j), _w3(omg, j), rsum - math.sqrt(d2))
@@ -363,29 +366,31 @@ def _pair_chunk(c, nch, P, pairs, idx, tab, f, iv, ev, dt, chunk):
                     atz += mz
             if DIRECT:
                 _add_j_force(frc, trq, j, lj, fx, fy, fz, qx, qy, qz, mx, my, mz)
-            else:
-                p_pf[k, 0] = fx
-                p_pf[k, 1] = fy
+            else:  # j's share into its row among j's pairs (pass 2 sweeps j's rows in order)
+                r = jrow[k]
+                p_pf[r, 0] = fx
+                p_pf[r, 1] = fy
                 if DIM == 3:
-                    p_pf[k, 2] = fz
+                    p_pf[r, 2] = fz
                 if NR == 1:
-                    p_pf[k, PF_Q] = qz
+                    p_pf[r, PF_Q] = qz
                     if ROLLING or TWISTING:
-                        p_pf[k, PF_M] = mz
+                        p_pf[r, PF_M] = mz
                 else:
-                    p_pf[k, PF_Q] = qx
-                    p_pf[k, PF_Q + 1] = qy
-                    p_pf[k, PF_Q + 2] = qz
+                    p_pf[r, PF_Q] = qx
+                    p_pf[r, PF_Q + 1] = qy
+                    p_pf[r, PF_Q + 2] = qz
                     if ROLLING or TWISTING:
-                        p_pf[k, PF_M] = mx
-                        p_pf[k, PF_M + 1] = my
-                        p_pf[k, PF_M + 2] = mz
+                        p_pf[r, PF_M] = mx
+                        p_pf[r, PF_M + 1] = my
+                        p_pf[r, PF_M + 2] = mz
                 if LEVER_CONTACT_POINT:
-                    p_pf[k, PF_HD] = 0.5 * delta
-            s_strain += out[abi.O_U]
-            s_slip += out[abi.O_W_SLIP]
-            s_normal += out[abi.O_W_NORMAL]
-            s_damp += out[abi.O_W_DAMP]
+                    p_pf[r, PF_HD] = 0.5 * delta
+            if ENERGY:  # the energy pass alone reads these sums (no work without it)
+                s_strain += out[abi.O_U]
+                s_slip += out[abi.O_W_SLIP]
+                s_normal += out[abi.O_W_NORMAL]
+                s_damp += out[abi.O_W_DAMP]
             if ENERGY or EVENTS:
                 _store_energy_terms(p_cf, k, out, nx, ny, nz, ax, ay, az, bx, by, bz, li, lj)
             if EVENTS and out[abi.O_FN] + out[abi.O_FN_DAMP] > 0.0:
@@ -581,7 +586,7 @@ def _wall_chunk(c, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk):
             qx, qy, qz = _image_point(wkind[w], wgeo, w, pos[i, 0], pos[i, 1], pz, f, iv)
             nx, ny, nz, dist = _wall_normal(wkind[w], wgeo, w, qx, qy, qz)
         dropped = DIM == 3 and ndrop > 0 and k - b0 < MAX_BLOCK and drop[k - b0] != 0.0
-        if wact[w] == 0 or dist >= ri + wrng[mi, mw] or dropped:
+        if wact[w] == 0 or dist >= (ri + wrng[mi, mw] if RANGED else ri) or dropped:
             if EVENTS and q_act[k]:
                 _end_event(ev, iv, 1, i, w, t, q_cf, k, K.CF_TF_WALL, q_t0, _v3(vel, i),
                            _w3(omg, i), (wvel[w, 0], wvel[w, 1], wvel[w, 2]),
@@ -624,10 +629,11 @@ def _wall_chunk(c, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk):
             q_wt[k, 0] = -li * qx + mx
             q_wt[k, 1] = -li * qy + my
             q_wt[k, 2] = -li * qz + mz
-        s_strain += out[abi.O_U]
-        s_slip += out[abi.O_W_SLIP]
-        s_normal += out[abi.O_W_NORMAL]
-        s_damp += out[abi.O_W_DAMP]
+        if ENERGY:
+            s_strain += out[abi.O_U]
+            s_slip += out[abi.O_W_SLIP]
+            s_normal += out[abi.O_W_NORMAL]
+            s_damp += out[abi.O_W_DAMP]
         if ENERGY or EVENTS:
             _store_energy_terms(q_cf, k, out, nx, ny, nz, ax, ay, az, bx, by, bz, li, 0.0)
         if EVENTS and out[abi.O_FN] + out[abi.O_FN_DAMP] > 0.0:
@@ -689,7 +695,6 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
     q_wt = wpairs.wt
     pf = pairs.pf
     jstart = idx.jstart
-    jlist = idx.jlist
     wstart = idx.wstart
     npart = pos.shape[0]
     fix_v = (K.FIX_VX, K.FIX_VY, K.FIX_VZ)
@@ -716,25 +721,26 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
             tz = 0.0
             ri = rad[i]
             # contacts where i is the second particle come first, in pair order
+            # (rows jstart[i]..jstart[i+1] of pf, one sweep; rows of pairs not touching are
+            # zero, and x - 0 is x: the sums are those of the one-thread cycle, bit for bit)
             for s in range(jstart[i], jstart[i + 1]):
-                k = jlist[s]
-                lev = ri - pf[k, PF_HD] if LEVER_CONTACT_POINT else ri
-                fx -= pf[k, 0]
-                fy -= pf[k, 1]
+                lev = ri - pf[s, PF_HD] if LEVER_CONTACT_POINT else ri
+                fx -= pf[s, 0]
+                fy -= pf[s, 1]
                 if DIM == 3:
-                    fz -= pf[k, 2]
+                    fz -= pf[s, 2]
                 if NR == 1:
-                    tz -= lev * pf[k, PF_Q]
+                    tz -= lev * pf[s, PF_Q]
                     if ROLLING or TWISTING:
-                        tz -= pf[k, PF_M]
+                        tz -= pf[s, PF_M]
                 else:
-                    tx -= lev * pf[k, PF_Q]
-                    ty -= lev * pf[k, PF_Q + 1]
-                    tz -= lev * pf[k, PF_Q + 2]
+                    tx -= lev * pf[s, PF_Q]
+                    ty -= lev * pf[s, PF_Q + 1]
+                    tz -= lev * pf[s, PF_Q + 2]
                     if ROLLING or TWISTING:
-                        tx -= pf[k, PF_M]
-                        ty -= pf[k, PF_M + 1]
-                        tz -= pf[k, PF_M + 2]
+                        tx -= pf[s, PF_M]
+                        ty -= pf[s, PF_M + 1]
+                        tz -= pf[s, PF_M + 2]
             # then i's own sum over the pairs where it is first (pass 1 left it in frc, trq)
             fx += frc[i, 0]
             fy += frc[i, 1]

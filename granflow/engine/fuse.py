@@ -35,6 +35,7 @@ class SlotSelection:
     particle_dampings: tuple = ()                   # legacy particle-scope DampingScheme classes
     wall_drivers: tuple = ()                        # WallDriver classes (places 0..MAX_DRIVERS-1)
     energy: bool = False
+    ranged: bool = False                            # a slot acts beyond touch (interaction range)
     need_a: bool = False
     normal_sets_fncrit: bool = False
     fncrit_total: bool = True
@@ -104,7 +105,7 @@ def selection_block(sel: SlotSelection) -> str:
             lines.append(f"from {_NONE} import driver as driver_{k}")
     nr = 1 if sel.dim == 2 else 3
     flags = {
-        "DIM": sel.dim, "NR": nr, "ENERGY": sel.energy,
+        "DIM": sel.dim, "NR": nr, "ENERGY": sel.energy, "RANGED": sel.ranged,
         "ROLLING": "rolling" in sel.submodels, "TWISTING": "twisting" in sel.submodels,
         "NEED_A": sel.need_a, "NORMAL_SETS_FNCRIT": sel.normal_sets_fncrit,
         "FNCRIT_TOTAL": sel.fncrit_total, "FNCRIT_POSITIVE": sel.fncrit_positive,

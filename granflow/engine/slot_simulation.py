@@ -23,6 +23,7 @@ from granflow.engine.timestep import pfc_critical_timestep
 from granflow.geometry.mesh import mesh_triangles
 from granflow.laws.mixing import combine_friction
 from granflow.plugin_api.registry import Registry, get_registry
+from granflow.plugin_api.submodels import has_range
 
 __all__ = ["SlotSimulation", "RunInterrupted"]
 
@@ -153,6 +154,7 @@ class SlotSimulation(RunLoop):
         self.selection = fuse.SlotSelection(
             dim=dim, submodels=dict(self.submodels),
             particle_dampings=tuple(c for c, _ in self.particle_dampings), energy=energy,
+            ranged=any(has_range(c) for c in self.submodels.values()),
             wall_drivers=tuple(self.driver_classes),
             need_a=("contact_radius" in requires or "twisting" in self.submodels)
             and "contact_radius" not in provides,

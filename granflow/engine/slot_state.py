@@ -69,7 +69,7 @@ class SlotState:
         self.wpairs = _wpairs(wcap, width, self.n_cf[1])
         self.swpairs = _wpairs(wcap, width, self.n_cf[1])
         self.idx = Index(istart=np.zeros(n + 1, np.int64), jstart=np.zeros(n + 1, np.int64),
-                         jlist=np.zeros(cap, np.int64), wstart=np.zeros(n + 1, np.int64),
+                         jrow=np.zeros(cap, np.int64), wstart=np.zeros(n + 1, np.int64),
                          cell_head=np.zeros(max(64, 2 * n), np.int64),
                          cell_next=np.zeros(n, np.int64))
         self.tab = Tables(coef=np.zeros((n_mat, n_mat, coef_width)),
@@ -106,7 +106,7 @@ class SlotState:
         cap = max(int(needed * 1.3) + 16, int(len(self.pairs.i) * 1.5))
         self.pairs = _grown(self.pairs, cap)
         self.spairs = _grown(self.spairs, cap)
-        self.idx = self.idx._replace(jlist=np.zeros(cap, np.int64))
+        self.idx = self.idx._replace(jrow=np.zeros(cap, np.int64))
 
     def grow_wall_pairs(self, needed: int) -> None:
         cap = max(int(needed * 1.3) + 16, int(len(self.wpairs.i) * 1.5))

@@ -34,7 +34,7 @@ from granflow.engine.constants import (
     STATUS_GROW_PAIRS,
     STATUS_GROW_WPAIRS,
 )
-from granflow.engine.rows import copy_row, fill_1d, fill_row, set_row
+from granflow.engine.rows import copy_row, fill_1d, fill_2d, fill_row, set_row
 from granflow.engine.wall_bins import find_wall_pairs_binned
 
 
@@ -244,8 +244,10 @@ def _copy_back(n, scratch, dst, scratch_j, dst_j):
 
 @njit
 def build_csr(n, pairs, n_pairs, wpairs, n_wpairs, idx):
-    """Per-particle index: pairs istart[i]..istart[i+1] have i first; jlist[jstart[i] ..
-    jstart[i+1]] lists (in pair order) those with i second; wall pairs wstart[i]..wstart[i+1]."""
+    """Per-particle index: pairs istart[i]..istart[i+1] have i first; jrow[k] is pair k's row
+    among the pairs that have its j second (jstart[j] <= jrow[k] < jstart[j + 1], in pair
+    order: the parallel cycle writes pair k's force on j into row jrow[k] of pairs.pf, so
+    that j's rows are read in one sweep); wall pairs wstart[i]..wstart[i+1]."""
     istart = idx.istart
     jstart = idx.jstart
     wstart = idx.wstart
@@ -266,7 +268,7 @@ def build_csr(n, pairs, n_pairs, wpairs, n_wpairs, idx):
         fill[i] = jstart[i]
     for k in range(n_pairs):
         j = pairs.j[k]
-        idx.jlist[fill[j]] = k
+        idx.jrow[k] = fill[j]
         fill[j] += 1
 
 
@@ -303,4 +305,5 @@ def rebuild(P, W, pairs, spairs, wpairs, swpairs, idx, hist_init, f, iv):
         copy_row(P.pos_ref, i, P.pos, i)
     fill_1d(W.disp, W.disp.shape[0], 0.0)
     build_csr(P.pos.shape[0], pairs, n_new, wpairs, nw_new, idx)
+    fill_2d(pairs.pf, 0.0)  # rows move with jrow; a row stays zero while its pair does not touch
     return True

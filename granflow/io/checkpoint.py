@@ -252,6 +252,7 @@ def adopt(sim, saved: Saved, full: bool) -> None:
                               "longer has, so the run cannot be resumed; a config's start_from "
                               "can still start a new run from its particles and contacts")
     if full:
+        _upgrade_force_rows(saved.state)
         for name, v in saved.state.items():
             cur = getattr(st, name, None)
             if hasattr(cur, "_fields"):  # a state bundle (slot engine): every field as saved
@@ -301,7 +302,7 @@ def adopt(sim, saved: Saved, full: bool) -> None:
     _adopt_slots(sim, saved)
 
 
-_GROWABLE = {"events", "cell_head", "pf", "wf", "jlist"}
+_GROWABLE = {"events", "cell_head", "pf", "wf", "jrow"}
 # state fields that mean something in this process only, never saved nor restored: the
 # addresses of the compiled cycle functions (Tables.link, engine/loop.py)
 PROCESS_LOCAL = {("tab", "link")}
@@ -419,6 +420,27 @@ def _from_whole_law(cur, saved: dict, n: int, cols: list[int | None], second: st
         if c is not None:
             out["hist"][:n, k] = hist[:, c]
     return cur._replace(**out)
+
+
+def _upgrade_force_rows(state: dict) -> None:
+    """A state saved before Index.jrow (2026-12-21) has idx.jlist (jlist[s] = k, pair k's place
+    among its j's pairs) and its force rows pairs.pf in pair order: turn them into jrow (the
+    inverse) and rows in jrow's order, as the cycle now keeps them."""
+    idx = state.get("idx")
+    if idx is None or "jlist" not in idx or "jrow" in idx:
+        return
+    n = int(state["S"]["i"][I_NPAIRS])
+    jlist = np.asarray(idx.pop("jlist"))
+    jrow = np.zeros_like(jlist)
+    jrow[jlist[:n]] = np.arange(n)
+    idx["jrow"] = jrow
+    for name in ("pairs", "spairs"):
+        pf = np.asarray(state[name]["pf"])
+        if name == "pairs" and pf.shape[1]:
+            rows = np.zeros_like(pf)
+            rows[jrow[:n]] = pf[:n]
+            pf = rows
+        state[name]["pf"] = pf
 
 
 def _zeros_like(buf):

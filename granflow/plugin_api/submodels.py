@@ -106,3 +106,9 @@ class SubModel(Conformance):
         normal law alone: ``e_n``, ``t_c`` (s), ``delta_max`` (m), ``rtol``; None: none."""
         return None
 
+
+
+def has_range(cls) -> bool:
+    """Whether a sub-model class may act beyond touch (it defines ``interaction_range``): the
+    fused cycle tests separations against the ranges only when one does."""
+    return cls.interaction_range.__func__ is not SubModel.interaction_range.__func__

@@ -60,3 +60,31 @@ def test_interrupted_and_resumed_3d_run_is_bit_identical(tmp_path):
     assert np.array_equal(bal_a, bal_b) and snaps_a == snaps_b
 
 
+
+
+def test_a_state_saved_with_force_rows_in_pair_order_is_upgraded():
+    """States saved before Index.jrow keep idx.jlist (pair k's place among its j's pairs,
+    inverted) and the parallel cycle's force rows in pair order: loading turns them into
+    jrow and rows in jrow's order, the arrays the running engine has."""
+    from granflow.engine.slot_simulation import SlotSimulation
+    from tests.slots.test_engine3d import _bed
+
+    sim = SlotSimulation(_bed(steps=20000, extra={"threads": 2, "diagnostics": []}))
+    sim.compile()
+    st = sim.state
+    while np.count_nonzero(st.pairs.act[:st.S.i[K.I_NPAIRS]]) < 2 and st.S.i[K.I_STEP] < 20000:
+        sim.advance(100)  # until at least two contacts (force rows that are not zero)
+    n = int(st.S.i[K.I_NPAIRS])
+    assert np.count_nonzero(st.pairs.act[:n]) >= 2
+    jrow = st.idx.jrow.copy()
+    jlist = np.zeros_like(jrow)
+    jlist[jrow[:n]] = np.arange(n)
+    old_pf = np.zeros_like(st.pairs.pf)
+    old_pf[:n] = st.pairs.pf[jrow[:n]]
+    idx = {k: v for k, v in st.idx._asdict().items() if k != "jrow"}
+    state = {"idx": {**idx, "jlist": jlist}, "S": {"i": st.S.i.copy()},
+             "pairs": {"pf": old_pf}, "spairs": {"pf": st.spairs.pf.copy()}}
+    checkpoint._upgrade_force_rows(state)
+    assert "jlist" not in state["idx"]
+    assert np.array_equal(state["idx"]["jrow"][:n], jrow[:n])
+    assert np.array_equal(state["pairs"]["pf"][:n], st.pairs.pf[:n])

@@ -287,3 +287,30 @@ def test_one_and_two_threads_give_bit_identical_runs():
         states.append((P.pos.copy(), P.vel.copy(), P.omg.copy()))
     for a, b in zip(*states, strict=True):
         assert np.array_equal(a, b)
+
+
+def test_parallel_cycle_matches_the_one_thread_cycle_bit_for_bit():
+    """The fast suite's check of the parallel cycle (threads > 1: pass 1 writes j's share
+    into j's force rows, pass 2 sweeps them; rows of pairs that stop touching go back to
+    zero): the same bits as the one-thread cycle, over a run with contacts made and broken
+    and list rebuilds (the slow test above adds rolling, twisting and the contact lever)."""
+    states = []
+    for threads in (1, 2):
+        sim = SlotSimulation(_bed(steps=20000, extra={"threads": threads, "diagnostics": []}))
+        sim.compile()
+        seen = 0
+        for _ in range(40):  # a granular gas: contacts made and broken all the time
+            sim.advance(500)
+            seen += sim.state.S.i[K.I_NCONTACTS]
+        assert sim.selection.parallel == (threads > 1)
+        assert sim.state.S.i[K.I_NREBUILDS] >= 10 and seen >= 20
+        P = sim.state.P
+        states.append((P.pos.copy(), P.vel.copy(), P.omg.copy()))
+    for a, b in zip(*states, strict=True):
+        assert np.array_equal(a, b)
+    # the force rows: pair k's share on j in row jrow[k]; touching pairs only (others zero)
+    st = sim.state
+    n = int(st.S.i[K.I_NPAIRS])
+    rows = st.pairs.pf[st.idx.jrow[:n]]
+    assert np.all(rows[st.pairs.act[:n] == 0] == 0.0)
+    assert np.count_nonzero(np.any(rows != 0.0, axis=1)) == np.count_nonzero(st.pairs.act[:n])
