@@ -781,18 +781,20 @@ def _particle_chunk(c, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk
                 vel_old[i, a] = vel[i, a]
             for a in range(NR):
                 omg_old[i, a] = omg[i, a]
+        dt_m = dt / mass[i]  # two divisions per particle, not one per component
+        dt_i = dt / inertia[i]
         for a in range(DIM):
             fd = 0.0
             if not (fxi & fix_v[a]):
                 fd = particle_damping(frc[i, a], vel[i, a], pdc)
-                vel[i, a] += (frc[i, a] + fd) / mass[i] * dt
+                vel[i, a] += (frc[i, a] + fd) * dt_m
             if ENERGY:
                 fdamp[i, a] = fd
         for a in range(NR):
             md = 0.0
             if not (fxi & K.FIX_SPIN):
                 md = particle_damping(trq[i, a], omg[i, a], pdc)
-                omg[i, a] += (trq[i, a] + md) / inertia[i] * dt
+                omg[i, a] += (trq[i, a] + md) * dt_i
             if ENERGY:
                 fdamp[i, DIM + a] = md
         e2 = 0.0

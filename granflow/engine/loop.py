@@ -71,27 +71,38 @@ def _block(b, nb, nch):
 
 # The passes on more than one thread. Parallel regions compile slowly (numba's parfor
 # lowering), so these are the only ones, compiled once per machine: their bodies call the
-# fused cycle's chunk functions through their addresses.
+# fused cycle's chunk functions through their addresses. A chunk writes only its own rows
+# (and its own partial sums, combined in chunk order), so any thread may take any chunk: each
+# prange iteration is GRAB chunks, and the caller runs the loop with numba's parallel chunk
+# size set to 1 (SlotSimulation.advance), so the threads take the next GRAB chunks as they
+# come free (dynamic scheduling). That keeps them busy where the work per chunk differs (a
+# dense floor under a granular gas) or another process takes a core for a while. (Setting
+# the chunk size inside jitted code would make these functions uncacheable.)
+GRAB = 4
+
+
 @njit(cache=True, parallel=True, **INNER)
 def pair_blocks(nb, nch, P, pairs, idx, tab, f, iv, ev, dt, chunk):
-    for b in prange(nb):
-        c0, c1 = _block(b, nb, nch)
-        _pair_chunks(tab.link, c0, c1, nch, P, pairs, idx, tab, f, iv, ev, dt, chunk)
+    for b in prange((nch + GRAB - 1) // GRAB):
+        c0 = b * GRAB
+        _pair_chunks(tab.link, c0, min(c0 + GRAB, nch), nch, P, pairs, idx, tab, f, iv, ev, dt,
+                     chunk)
 
 
 @njit(cache=True, parallel=True, **INNER)
 def wall_blocks(nb, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk):
-    for b in prange(nb):
-        c0, c1 = _block(b, nb, nch)
-        _wall_chunks(tab.link, c0, c1, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk)
+    for b in prange((nch + GRAB - 1) // GRAB):
+        c0 = b * GRAB
+        _wall_chunks(tab.link, c0, min(c0 + GRAB, nch), nch, P, W, wpairs, tab, f, iv, ev, dt,
+                     chunk)
 
 
 @njit(cache=True, parallel=True, **INNER)
 def particle_blocks(nb, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk):
-    for b in prange(nb):
-        c0, c1 = _block(b, nb, nch)
-        _particle_chunks(tab.link, c0, c1, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt,
-                         chunk)
+    for b in prange((nch + GRAB - 1) // GRAB):
+        c0 = b * GRAB
+        _particle_chunks(tab.link, c0, min(c0 + GRAB, nch), nch, P, W, pairs, wpairs, idx, tab,
+                         pdc, f, iv, dt, chunk)
 
 
 # One phase of a step each (run_chunk calls them in this order; benchmarks time them apart):

@@ -523,6 +523,19 @@ class SlotSimulation(RunLoop):
         iv = st.S.i
         target = self.step + n
         t0 = time.perf_counter()
+        # the passes' threads take their chunks as they come free (loop.GRAB)
+        chunksize = numba.set_parallel_chunksize(1)
+        try:
+            self._run_to(target, st, iv)
+        finally:
+            numba.set_parallel_chunksize(chunksize)
+        self.wall_seconds += time.perf_counter() - t0
+        if iv[K.I_LOST]:
+            raise RuntimeError(f"{iv[K.I_LOST]} active contacts vanished at a neighbour-list "
+                               "rebuild (an engine bug: please report it with the config)")
+
+    def _run_to(self, target: int, st, iv) -> None:
+        """The cycle to step ``target``, growing buffers and handling its stops."""
         while self.step < target:
             loop.run_chunk(target - self.step, *st.args())
             status = int(iv[K.I_STATUS])
@@ -547,10 +560,6 @@ class SlotSimulation(RunLoop):
                     f"2*r_max + skin = {2 * st.S.f[K.F_RMAX] + self.skin:.4g} m")
             else:
                 raise RuntimeError(f"cycle stopped with unknown status {status}")
-        self.wall_seconds += time.perf_counter() - t0
-        if iv[K.I_LOST]:
-            raise RuntimeError(f"{iv[K.I_LOST]} active contacts vanished at a neighbour-list "
-                               "rebuild (an engine bug: please report it with the config)")
 
     def drain_events(self) -> None:
         """Hand the recorded contact events (rows EV_*, engine/layout.py) to the diagnostics
