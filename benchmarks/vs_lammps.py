@@ -397,8 +397,8 @@ def ns_per(t: float, n: int, steps: int) -> float:
     return t / (n * steps) * 1e9
 
 
-def row(dim, bed_name, tag, t, g, lmp, steps, check) -> str:
-    """One Markdown table row."""
+def row(dim, bed_name, tag, t, g, lmp, steps, check, ratios=()) -> str:
+    """One Markdown table row (``ratios``: every repetition's speed ratio, for its range)."""
     def pair(a, b, fmt="{:.0f}"):
         return f"{fmt.format(a)} / {fmt.format(b)}" if b is not None else fmt.format(a)
 
@@ -406,6 +406,8 @@ def row(dim, bed_name, tag, t, g, lmp, steps, check) -> str:
     lw = ns_per(lmp["wall"], lmp["n"], steps) if lmp else None
     lc = ns_per(lmp["cpu"], lmp["n"], steps) if lmp else None
     ratio = f"{lw / gw:.2f}x" if lmp else "-"
+    if len(ratios) > 1:
+        ratio += f" (median of {len(ratios)}; {min(ratios):.2f}-{max(ratios):.2f})"
     split, _ = split_text(g, steps)
     rebuilds = pair(g["rebuilds"] * 1000 / steps,
                     lmp["rebuilds"] * 1000 / steps if lmp else None, "{:.1f}")
@@ -436,6 +438,10 @@ def main(argv=None) -> None:
     ap.add_argument("--quick", action="store_true", help="1k bed, 300 steps after 200")
     ap.add_argument("--no-lammps", action="store_true")
     ap.add_argument("--no-force-check", action="store_true")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="run the two codes alternately this many times per row and report "
+                         "the run of median speed ratio, with the range (a shared machine's "
+                         "speed drifts by tens of per cent within minutes)")
     ap.add_argument("--run-worker", help=argparse.SUPPRESS)
     ap.add_argument("--forces-worker", help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
@@ -470,9 +476,15 @@ def main(argv=None) -> None:
             for t in (int(t) for t in a.threads.split(",")):
                 spec = {"dim": a.dim, "tag": tag, "bed": bed_name, "steps": a.steps,
                         "warmup": a.warmup, "threads": t}
-                g = run_worker("run", spec, t, a.generic)
-                lmp = (run_lammps(work, a.dim, tag, bed_name, g["n"], a.warmup, a.steps, t)
-                       if have_lammps else None)
+                runs = []
+                for _ in range(max(1, a.repeat)):
+                    g = run_worker("run", spec, t, a.generic)
+                    lmp = (run_lammps(work, a.dim, tag, bed_name, g["n"], a.warmup, a.steps, t)
+                           if have_lammps else None)
+                    runs.append((lmp["wall"] / g["wall"] if lmp else 0.0, g, lmp))
+                runs.sort(key=lambda r: r[0])
+                ratios = [r[0] for r in runs] if have_lammps else []
+                _, g, lmp = runs[len(runs) // 2]
                 check = physics_check(bed_name, g, lmp)
                 print(f"{a.dim}D {bed_name:>9} {tag:>4} N={g['n']:>6} {t} thread(s)/rank(s): "
                       f"granflow {g['n'] * a.steps / g['wall']:.3e} particle-steps/s, LAMMPS "
@@ -486,7 +498,10 @@ def main(argv=None) -> None:
                     print(f"      LAMMPS: {split}; {lmp['bytes']:.0f} B/particle (its own "
                           f"count); CPU of the whole process {lmp['cpu_all']:.1f} s")
                 print(f"      physics at the end: {check}", flush=True)
-                rows.append(row(a.dim, bed_name, tag, t, g, lmp, a.steps, check))
+                if len(ratios) > 1:
+                    print("      speed ratio of each run: "
+                          + ", ".join(f"{r:.2f}x" for r in ratios), flush=True)
+                rows.append(row(a.dim, bed_name, tag, t, g, lmp, a.steps, check, ratios))
     print("\n" + TABLE_HEAD)
     print("\n".join(rows))
     if have_lammps and not a.no_force_check:

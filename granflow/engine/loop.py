@@ -54,19 +54,11 @@ def n_chunks(n):
 
 @njit(cache=True, **INNER)
 def blocks(nch, link):
-    """Calls a pass makes for nch chunks: one per thread, each a contiguous run of chunks
-    (numba's static schedule would cut prange(nch) the same way); one for a cycle fused for
-    one thread (it adds pair forces to both particles at once: chunk order matters)."""
+    """Threads a pass runs on for nch chunks (1: a plain call); one for a cycle fused for one
+    thread (it adds pair forces to both particles at once: chunk order matters)."""
     if link[F_DIRECT]:
         return min(nch, 1)
     return min(nch, max(1, link[F_THREADS]))
-
-
-@njit(inline="always")
-def _block(b, nb, nch):
-    """The chunks [c0, c1) of call b of nb."""
-    b = np.int64(b)
-    return b * nch // nb, (b + 1) * nch // nb
 
 
 # The passes on more than one thread. Parallel regions compile slowly (numba's parfor
