@@ -653,9 +653,7 @@ def _wall_chunk(c, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk):
 def _next_particle(q_i, npairs, k):
     """The first wall candidate at or after k that is its particle's first (the wall pass's
     chunks are cut there, at about equal candidate counts, fixed by the list alone)."""
-    while 0 < k < npairs and q_i[k] == q_i[k - 1]:
-        k += 1
-    return k
+    return _block_end(q_i, npairs, k - 1) if 0 < k < npairs else k
 
 
 @njit(**HOT)
