@@ -260,7 +260,7 @@ def adopt(sim, saved: Saved, full: bool) -> None:
                 if set(v) - local != set(cur._fields) - local:
                     raise CheckpointError(f"{saved.path}: saved '{name}' has fields "
                                           f"{sorted(v)}, this run has {sorted(cur._fields)}")
-                for k in ("pos", "rad", "f", "i", "kind", "coef"):
+                for k in _FIXED_SHAPES.get(name, ()):  # the contact buffers may have grown
                     if k in v and v[k].shape != getattr(cur, k).shape:
                         raise CheckpointError(f"{saved.path}: saved array '{name}.{k}' has "
                                               f"shape {v[k].shape}, this run has "
@@ -303,6 +303,9 @@ def adopt(sim, saved: Saved, full: bool) -> None:
 
 
 _GROWABLE = {"events", "cell_head", "pf", "wf", "jrow"}
+# arrays whose shape the config fixes (a saved one of another shape is another run); the contact
+# buffers (pairs, wpairs and their spares) and the index grow during a run, and are taken as saved
+_FIXED_SHAPES = {"P": ("pos", "rad"), "S": ("f", "i"), "W": ("kind",), "tab": ("coef",)}
 # state fields that mean something in this process only, never saved nor restored: the
 # addresses of the compiled cycle functions (Tables.link, engine/loop.py)
 PROCESS_LOCAL = {("tab", "link")}

@@ -88,3 +88,30 @@ def test_a_state_saved_with_force_rows_in_pair_order_is_upgraded():
     assert "jlist" not in state["idx"]
     assert np.array_equal(state["idx"]["jrow"][:n], jrow[:n])
     assert np.array_equal(state["pairs"]["pf"][:n], st.pairs.pf[:n])
+
+
+def test_resume_after_the_contact_buffers_grew(tmp_path):
+    """A run whose ball-ball and ball-wall candidate buffers grew past a fresh build's sizes
+    resumes from its checkpoint (the buffers are taken as saved) and ends where the
+    uninterrupted run ends, bit for bit."""
+    from granflow.experiment import build_simulation
+    from tests.slots.test_engine3d import _bed
+
+    cfg = _bed(steps=600, extra={"diagnostics": []})
+    whole = build_simulation(cfg)
+    whole.run()
+    first = build_simulation(cfg)
+    first.n_steps = 300
+    first.compile()
+    st = first.state
+    st.grow_pairs(3 * len(st.pairs.i))  # as a denser bed would have made them
+    st.grow_wall_pairs(3 * len(st.wpairs.i))
+    first.run()
+    saved = checkpoint.save(first, tmp_path / "half.checkpoint.h5")
+    fresh = build_simulation(cfg)
+    assert len(fresh.state.wpairs.i) < len(st.wpairs.i)
+    resumed = build_simulation(cfg, restore=checkpoint.load(saved))
+    resumed.run()
+    assert resumed.step == whole.step == 600
+    for name in ("pos", "vel", "omg"):
+        assert np.array_equal(getattr(whole.state.P, name), getattr(resumed.state.P, name)), name
