@@ -6,6 +6,8 @@ sweeps (configs/sweeps/cohesive_hopper_*.yaml).
     python docs/scripts/make_cohesive_hopper_figures.py --replicas # the replica sweep (3 seeds)
                                                                    # and the half hopper's
     python docs/scripts/make_cohesive_hopper_figures.py --full     # the full study's sweeps
+    python docs/scripts/make_cohesive_hopper_figures.py --gamma    # the (Bo, Gamma) map
+    python docs/scripts/make_cohesive_hopper_figures.py --lower    # the lower fill's breaks
 
 Each sweep directory's ``summary.csv`` gives one row per discharge (the Bond number from
 contact_model.f0, the vibration from the driver's frequency and v_peak, the arching and flow
@@ -201,19 +203,25 @@ def copy_pictures(directory: Path, rows: list[dict], stem: str) -> list[str]:
     return out
 
 
+SWEEPS = {"coarse": ["coarse"], "full": ["reference", "continuous", "pulsed"],
+          "replicas": ["replicas", "half"], "gamma": ["gamma"], "lower": ["lower"]}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--full", action="store_true", help="the full study's sweeps")
     ap.add_argument("--replicas", action="store_true", help="the replica sweep (three seeds "
                     "per point) and the half-hopper sweep")
+    ap.add_argument("--gamma", action="store_true", help="the map over Bond number and "
+                    "vibration intensity (three seeds per point)")
+    ap.add_argument("--lower", action="store_true", help="the hopper filled below its insert, "
+                    "vibrated from t = 0.15 s (five seeds)")
     ap.add_argument("--runs", default="runs/sweeps", help="where the sweeps' directories are")
     args = ap.parse_args()
     FIG.mkdir(parents=True, exist_ok=True)
     runs = Path(args.runs)
-    names = (["cohesive_hopper_reference", "cohesive_hopper_continuous", "cohesive_hopper_pulsed"]
-             if args.full else ["cohesive_hopper_replicas", "cohesive_hopper_half"]
-             if args.replicas else ["cohesive_hopper_coarse"])
-    stem = "full" if args.full else "replicas" if args.replicas else "coarse"
+    stem = next((k for k in ("full", "replicas", "gamma", "lower") if getattr(args, k)), "coarse")
+    names = [f"cohesive_hopper_{n}" for n in SWEEPS[stem]]
     series, head, point_lines = {}, True, []
     for name in names:
         rows = read(runs / name)
