@@ -1,10 +1,10 @@
 # What else breaks the arch (docs/studies/cohesive-hopper.md): the fills of
-# cohesive_hopper_lower.yaml (the small cohesive hopper filled below its insert, seeds 1-3, the
-# same fill directory, so they run once), then one discharge per vibration below, switched on
+# cohesive_hopper_lower.yaml (the small cohesive hopper filled below its insert, seeds 1 and 2,
+# the same fill directory, so they run once), then one discharge per vibration below, switched on
 # at t = 0.15 s once the outlet has arched, 0.4 s each: lower and higher frequency at the same
 # Gamma (larger and smaller amplitude), the vessel walls instead of the insert, both together,
 # and a stronger cohesion (Bo = 50). mode zip: the k-th values of every list make one run.
-#   granflow sweep configs/sweeps/cohesive_hopper_lower_variants.yaml    # 3 fills + 33 runs
+#   granflow sweep configs/sweeps/cohesive_hopper_lower_variants.yaml    # 2 fills + 22 runs
 #   python docs/scripts/make_cohesive_hopper_figures.py --variants
 base: ../hopper/cohesive/small/discharge_insert_50hz.yaml
 fill:
@@ -16,7 +16,7 @@ fill:
     diagnostics: [{kind: unbalanced, mode: mean, stop_below: 1.0e-2, min_time: 0.05,
                    every: 1.0e-3}]
   directory: runs/sweeps/cohesive_hopper_lower_fills
-seeds: [1, 2, 3]
+seeds: [1, 2]
 mode: zip
 parameters:       # Gamma = 2 pi f v_peak / g; amplitude v_peak / (2 pi f)
   contact_model.f0: [2.086, 2.086, 2.086, 2.086, 2.086,     # Bo = 20

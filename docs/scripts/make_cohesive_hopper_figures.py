@@ -8,6 +8,7 @@ sweeps (configs/sweeps/cohesive_hopper_*.yaml).
     python docs/scripts/make_cohesive_hopper_figures.py --full     # the full study's sweeps
     python docs/scripts/make_cohesive_hopper_figures.py --gamma    # the (Bo, Gamma) map
     python docs/scripts/make_cohesive_hopper_figures.py --lower    # the lower fill's breaks
+    python docs/scripts/make_cohesive_hopper_figures.py --variants # what vibrates, f, amplitude
 
 Each sweep directory's ``summary.csv`` gives one row per discharge (the Bond number from
 contact_model.f0, the vibration from the driver's frequency and v_peak, the arching and flow
@@ -28,6 +29,8 @@ import shutil
 from collections import defaultdict
 from pathlib import Path
 
+import yaml
+
 ROOT = Path(__file__).resolve().parents[2]
 FIG = ROOT / "docs" / "figures" / "cohesive_hopper"
 WEIGHT = 0.1043  # N, m g of the small hopper's mean particle (configs/hopper/cohesive/small)
@@ -38,11 +41,16 @@ BASE_FREQ = 50.0  # Hz: the driver frequency of the sweeps' base configs where i
 
 
 def read(directory: Path) -> list[dict]:
+    """The finished runs of a sweep's summary, each with the sweep file's scalar ``fixed``
+    values (a Bond number fixed for every run, say) where its summary has no such column."""
     path = directory / "summary.csv"
     if not path.exists():
         return []
+    sweep = ROOT / "configs" / "sweeps" / f"{directory.name}.yaml"
+    fixed = yaml.safe_load(sweep.read_text()).get("fixed", {}) if sweep.exists() else {}
+    fixed = {k: str(v) for k, v in fixed.items() if isinstance(v, int | float)}
     with open(path, newline="") as fh:
-        return [r for r in csv.DictReader(fh) if r["status"] == "ok"]
+        return [fixed | r for r in csv.DictReader(fh) if r["status"] == "ok"]
 
 
 def num(row: dict, key: str, default: float = math.nan) -> float:
@@ -187,10 +195,12 @@ def half_table(full: dict, half: dict) -> list[str]:
 
 
 def copy_pictures(directory: Path, rows: list[dict], stem: str) -> list[str]:
-    """The arch pictures of one run as FIG/<stem>_<name>.png: the first run whose arch broke
-    (it has a ``_broken`` picture), else the first run that has any."""
+    """The arch pictures of one run as FIG/<stem>_<name>.png: of the runs whose arch broke
+    (they have a ``_broken`` picture) the most strongly vibrated one (the lowest seed of
+    those), else the first run that has any."""
     out = []
     broken = [r for r in rows if list((directory / r["run_id"] / "run_arches").glob("*_broken.png"))]
+    broken.sort(key=lambda r: (-gamma(r), num(r, SEED, 0)))
     for r in broken + rows:
         d = directory / r["run_id"] / "run_arches"
         if d.is_dir():
@@ -203,8 +213,38 @@ def copy_pictures(directory: Path, rows: list[dict], stem: str) -> list[str]:
     return out
 
 
+WALLS = "wall_drivers.0.walls"
+
+
+def variant_table(rows: list[dict]) -> list[str]:
+    """One line per vibration of a zip sweep (Bo, what vibrates, f, v_peak, amplitude,
+    Gamma): the replicas' particles discharged (mean and 95 % t-interval), how many arches
+    broke and the mean time of the break, how many replicas were blocked at the end."""
+    by = defaultdict(list)
+    for r in rows:
+        key = (round(num(r, F0) / WEIGHT, 1), r.get(WALLS, "").replace('"', ""), num(r, FREQ),
+               num(r, VPEAK))
+        by[key].append(r)
+    lines = ["| Bo | vibrated | f (Hz) | v_peak (m/s) | amplitude (mm) | Gamma | replicas | "
+             "discharged (mean) | 95 % t-interval | arch broke | t break, mean (s) | "
+             "blocked at the end |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for (bo, walls, f, v), reps in by.items():
+        mean, _, half = interval([num(r, "arching.discharged") for r in reps])
+        breaks = [num(r, "arching.t_break") for r in reps
+                  if math.isfinite(num(r, "arching.t_break"))]
+        blocked = sum(num(r, "arching.blocked_at_end") == 1 for r in reps)
+        ci = "-" if math.isnan(half) else f"{max(mean - half, 0):.1f} - {mean + half:.1f}"
+        lines.append(f"| {bo:g} | {walls if v else 'none'} | {f:g} | {v:g} | "
+                     f"{v / (2 * math.pi * f) * 1e3:.2f} | {2 * math.pi * f * v / G:.1f} | "
+                     f"{len(reps)} | {mean:.1f} | {ci} | {len(breaks)}/{len(reps)} | "
+                     + (f"{sum(breaks) / len(breaks):.3f}" if breaks else "-")
+                     + f" | {blocked}/{len(reps)} |")
+    return lines
+
+
 SWEEPS = {"coarse": ["coarse"], "full": ["reference", "continuous", "pulsed"],
-          "replicas": ["replicas", "half"], "gamma": ["gamma"], "lower": ["lower"]}
+          "replicas": ["replicas", "half"], "gamma": ["gamma"], "lower": ["lower"],
+          "variants": ["lower_variants"]}
 
 
 def main() -> None:
@@ -216,11 +256,13 @@ def main() -> None:
                     "vibration intensity (three seeds per point)")
     ap.add_argument("--lower", action="store_true", help="the hopper filled below its insert, "
                     "vibrated from t = 0.15 s (five seeds)")
+    ap.add_argument("--variants", action="store_true", help="the lower fill under other "
+                    "vibrations: frequency, amplitude, what vibrates, Bo = 50")
     ap.add_argument("--runs", default="runs/sweeps", help="where the sweeps' directories are")
     args = ap.parse_args()
     FIG.mkdir(parents=True, exist_ok=True)
     runs = Path(args.runs)
-    stem = next((k for k in ("full", "replicas", "gamma", "lower") if getattr(args, k)), "coarse")
+    stem = next((k for k in SWEEPS if k != "coarse" and getattr(args, k)), "coarse")
     names = [f"cohesive_hopper_{n}" for n in SWEEPS[stem]]
     series, head, point_lines = {}, True, []
     for name in names:
@@ -228,6 +270,9 @@ def main() -> None:
         if not rows:
             print(f"{runs / name}: no finished runs (run granflow sweep "
                   f"configs/sweeps/{name}.yaml first)")
+            continue
+        if stem == "variants":  # a zip sweep: one line per vibration, not a (Bo, Gamma) grid
+            print("\n".join(variant_table(rows)))
             continue
         label = name.removeprefix("cohesive_hopper_")
         still = label in ("reference", "half")  # no wall driver in these sweeps' base configs

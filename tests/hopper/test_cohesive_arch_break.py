@@ -3,7 +3,8 @@
 1,004), on the slot engine. The same fill, discharged at Bo = 20 without vibration, arches over
 an opening at once and stays blocked; with the insert vibrated horizontally from t = 0.15 s
 (50 Hz, v_peak 0.2 m/s, Gamma = 6.4) the arch detected before that breaks and the disks above
-it flow out (docs/studies/cohesive-hopper.md, "An arch that breaks: the fast test").
+it flow out (docs/studies/cohesive-hopper.md, "The fast case: the hopper filled below its
+insert"; configs/sweeps/cohesive_hopper_lower.yaml runs it for five seeds).
 
 The shipped small configs are run as written, with one thread, apart from keys that do not
 change the fused cycle (the fill's region, seed and duration; the driver's v_peak and start;
