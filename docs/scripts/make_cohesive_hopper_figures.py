@@ -88,6 +88,7 @@ def flow_map(pts: dict, title: str, path: Path) -> None:
                    edgecolors="k")
         ax.annotate(f"{blocked}/{len(reps)}", (gam, bo), textcoords="offset points",
                     xytext=(0, 13), ha="center", fontsize=8)
+    ax.margins(x=0.08, y=0.15)  # room for the k/n labels above the top row
     ax.set_xlabel("vibration intensity Gamma = 2 pi f v_peak / g")
     ax.set_ylabel("Bond number Bo = f0 / (m g)")
     ax.set_title(f"{title}: red squares blocked at the end (k/n replicas), blue circles flowing",
@@ -222,7 +223,7 @@ def variant_table(rows: list[dict]) -> list[str]:
     broke and the mean time of the break, how many replicas were blocked at the end."""
     by = defaultdict(list)
     for r in rows:
-        key = (round(num(r, F0) / WEIGHT, 1), r.get(WALLS, "").replace('"', ""), num(r, FREQ),
+        key = (round(num(r, F0) / WEIGHT, 1), r.get(WALLS, "").replace('"', "").strip("[]"), num(r, FREQ),
                num(r, VPEAK))
         by[key].append(r)
     lines = ["| Bo | vibrated | f (Hz) | v_peak (m/s) | amplitude (mm) | Gamma | replicas | "
@@ -233,7 +234,7 @@ def variant_table(rows: list[dict]) -> list[str]:
         breaks = [num(r, "arching.t_break") for r in reps
                   if math.isfinite(num(r, "arching.t_break"))]
         blocked = sum(num(r, "arching.blocked_at_end") == 1 for r in reps)
-        ci = "-" if math.isnan(half) else f"{max(mean - half, 0):.1f} - {mean + half:.1f}"
+        ci = "-" if math.isnan(half) else f"{mean - half:.1f} - {mean + half:.1f}"
         lines.append(f"| {bo:g} | {walls if v else 'none'} | {f:g} | {v:g} | "
                      f"{v / (2 * math.pi * f) * 1e3:.2f} | {2 * math.pi * f * v / G:.1f} | "
                      f"{len(reps)} | {mean:.1f} | {ci} | {len(breaks)}/{len(reps)} | "
