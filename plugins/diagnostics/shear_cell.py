@@ -11,10 +11,14 @@ group, its ``shear_lid`` driver found in the config) and the driver's area A:
     stage = the driver's stage in force
     v_top, v_base, v_lid = the mean velocity along s of the particles within ``layer`` of the
                            lid and of the base, and the lid's (m/s)
+    contacts = the number of particle contacts on the lid (the servo's stability rule counts
+               them: plugins/walls/shear_lid.py)
 
 Measured (``<name>.<key>``, Pa, m, kg/m^3; usable in ``checks`` and sweep ``outputs``):
 ``sigma_pre``, ``tau_pre`` (means over the last ``steady_fraction`` of the pre-shear stage:
-the steady state), ``sigma_pre_target``, ``sigma``, ``tau_peak`` (largest tau in the shear
+the steady state), ``sigma_pre_drift``, ``tau_pre_drift`` (their change across that window, by
+a straight-line fit, over their mean: near 0 at steady state), ``contacts_pre`` (mean lid
+contacts there), ``sigma_pre_target``, ``sigma``, ``tau_peak`` (largest tau in the shear
 stage), ``tau_end`` (mean over its last ``steady_fraction``), ``sigma_target``,
 ``slip_lid``, ``slip_base`` (the share of the lid's velocity along s, the base being still along s, that
 the layers next to the lid and the base take up by slip, in pre-shear's steady window: near 0
@@ -34,9 +38,10 @@ import numpy as np
 from granflow_plugins.diagnostics._interval import IntervalParams
 from pydantic import Field
 
+from granflow.engine.layout import FB_CONTACTS
 from granflow.plugin_api import Diagnostic, FiniteFloat, Integer
 
-COLUMNS = ("sigma", "tau", "z", "x", "gap", "stage", "v_top", "v_base", "v_lid")
+COLUMNS = ("sigma", "tau", "z", "x", "gap", "stage", "v_top", "v_base", "v_lid", "contacts")
 
 
 class ShearCellParams(IntervalParams):
@@ -55,6 +60,16 @@ class ShearCellParams(IntervalParams):
                                     "and the base's first vertices to give the sample height "
                                     "(m; corrugated walls: from ridge crest to mean level)",
                                     json_schema_extra={"unit": "m"})
+
+
+def _drift(t: np.ndarray, y: np.ndarray) -> float:
+    """The change of y across the window t (a least-squares line's slope times the window's
+    length) over y's mean; 0 for fewer than three samples or a zero mean."""
+    mean = float(y.mean()) if len(y) else 0.0
+    if len(y) < 3 or mean == 0.0 or t[-1] == t[0]:
+        return 0.0
+    slope = float(np.polyfit(t - t[0], y, 1)[0])
+    return slope * float(t[-1] - t[0]) / mean
 
 
 class ShearCell(Diagnostic):
@@ -88,6 +103,7 @@ class ShearCell(Diagnostic):
         self.d, self.s = d / np.linalg.norm(d), s / np.linalg.norm(s)
         W = sim.state.W
         self.lid0 = W.geo[self.lid_rows[0], :3].copy()
+        self.lid_fb = int(W.drow[self.lid_rows[0]])  # the lid driver's feedback row
         P = sim.state.P
         self.solid_mass = float(P.mass.sum())
         self.solid_volume = float((4.0 / 3.0 * math.pi * P.rad**3).sum())
@@ -118,7 +134,8 @@ class ShearCell(Diagnostic):
                           -float(u @ self.d), float(u @ self.s), gap, float(self._stage(t)),
                           float(vs[top].mean()) if top.any() else 0.0,
                           float(vs[bot].mean()) if bot.any() else 0.0,
-                          float(W.vel[self.lid_rows[0]] @ self.s)])
+                          float(W.vel[self.lid_rows[0]] @ self.s),
+                          float(sim.state.tab.drvfb[self.lid_fb, FB_CONTACTS])])
 
     def table(self) -> dict[str, np.ndarray]:
         a = np.array(self.rows, float).reshape(len(self.rows), len(COLUMNS))
@@ -147,6 +164,9 @@ class ShearCell(Diagnostic):
         if len(pre):
             out["sigma_pre"] = float(tab["sigma"][pre_end].mean())
             out["tau_pre"] = float(tab["tau"][pre_end].mean())
+            for key in ("sigma", "tau"):
+                out[f"{key}_pre_drift"] = _drift(tab["t"][pre_end], tab[key][pre_end])
+            out["contacts_pre"] = float(tab["contacts"][pre_end].mean())
             gap = float(tab["gap"][pre_end].mean()) + p.gap_offset
             out["gap_pre"] = gap
             volume = self.driver.area * gap
@@ -171,7 +191,9 @@ class ShearCell(Diagnostic):
         if f"{n}.tau_pre" in m:
             lines.append(f"shear cell: pre-shear sigma {m[n + '.sigma_pre']:.1f} Pa (target "
                          f"{m[n + '.sigma_pre_target']:.1f}), tau {m[n + '.tau_pre']:.1f} Pa, "
-                         f"porosity {m[n + '.porosity']:.3f}")
+                         f"porosity {m[n + '.porosity']:.3f}; drift over its steady window: "
+                         f"sigma {m[n + '.sigma_pre_drift']:+.1%}, tau "
+                         f"{m[n + '.tau_pre_drift']:+.1%}")
         if f"{n}.slip_lid" in m:
             lines.append(f"shear cell: wall slip in pre-shear: lid {m[n + '.slip_lid']:.2f}, base "
                          f"{m[n + '.slip_base']:.2f} (of the lid's velocity)")
