@@ -20,7 +20,11 @@
 #   coh0: 0.0
 #   phi_f: None
 #   friction: 0.5
-#   wall_friction: 2.0
+#   wall_friction: 0.5
+#   wall_shape: sawtooth
+#   tooth_height: 1.0
+#   tooth_pitch: 2.0
+#   tooth_piece: 2.0
 #   mu_r: 0.1
 #   beta_n: 0.1
 #   inertial_number: 0.005
@@ -30,7 +34,9 @@
 #   shear_strain: 0.25
 #   max_speed: 0.03
 #   approach_speed: 0.1
-#   gain_factor: 0.15
+#   gain_factor: 0.45
+#   lid_contacts: 0.45
+#   failure_speed: 0.5
 #   dt_factor: 0.12
 #   seed: 1
 #   samples: 1500
@@ -43,6 +49,8 @@
 #   rho_g_H_over_sigma: 0.05023
 #   v_peak_over_v_shear: 0
 #   vibration_amplitude_over_d: 0
+#   servo_stiffness: 0.2025
+#   servo_dashpot: 0.667
 title: 'Vibrating shear cell: sigma_pre 2650 Pa, shear at 1810 Pa, v_peak 0 mm/s'
 dimension: 3
 gravity: [0.0, 0.0, -9.81]
@@ -51,7 +59,7 @@ domain:
   periodic_y: [0.0, 0.006]
 materials:
   powder: {density: 2714.0, friction: 0.5, k1: 2650.0, k2: 13250.0, kc: 2650.0, kt: 1325.0}
-  wall: {density: 2714.0, friction: 8.0, k1: 2650.0, k2: 13250.0, kc: 2650.0, kt: 1325.0}
+  wall: {density: 2714.0, friction: 0.5, k1: 2650.0, k2: 13250.0, kc: 2650.0, kt: 1325.0}
 contact:
   normal: {kind: luding}
   damping: {kind: viscous, beta_n: 0.1, beta_t: 0.0}
@@ -61,31 +69,129 @@ contact:
 pack:
   region:
     kind: box
-    lo: [0.0, 0.0, 0.0005]
-    hi: [0.006, 0.006, 0.0171666667]
+    lo: [0.0, 0.0, 0.0015]
+    hi: [0.006, 0.006, 0.0181666667]
   radius: {kind: uniform, lo: 0.0004, hi: 0.0006}
   count: 331
   material: powder
   seed: 1
 walls:
-- id: base
-  plane:
-    point: [0.0, 0.0, 0.0]
-    normal: [0.0, 0.0, 1.0]
-  material: wall
-- id: lid
-  plane:
-    point: [0.0, 0.0, 0.0176666667]
-    normal: [0.0, 0.0, -1.0]
-  material: wall
+- {id: base.0, triangle: [[0.0, 0.0, 0.001], [0.001, 0.0, 0.0], [0.001, 0.002, 0.0]], material: wall, groups: [base]}
+- {id: base.1, triangle: [[0.0, 0.0, 0.001], [0.001, 0.002, 0.0], [0.0, 0.002, 0.001]], material: wall, groups: [base]}
+- {id: base.2, triangle: [[0.0, 0.002, 0.001], [0.001, 0.002, 0.0], [0.001, 0.004, 0.0]], material: wall, groups: [base]}
+- {id: base.3, triangle: [[0.0, 0.002, 0.001], [0.001, 0.004, 0.0], [0.0, 0.004, 0.001]], material: wall, groups: [base]}
+- {id: base.4, triangle: [[0.0, 0.004, 0.001], [0.001, 0.004, 0.0], [0.001, 0.006, 0.0]], material: wall, groups: [base]}
+- {id: base.5, triangle: [[0.0, 0.004, 0.001], [0.001, 0.006, 0.0], [0.0, 0.006, 0.001]], material: wall, groups: [base]}
+- {id: base.6, triangle: [[0.001, 0.0, 0.0], [0.002, 0.0, 0.001], [0.002, 0.002, 0.001]], material: wall, groups: [base]}
+- {id: base.7, triangle: [[0.001, 0.0, 0.0], [0.002, 0.002, 0.001], [0.001, 0.002, 0.0]], material: wall, groups: [base]}
+- {id: base.8, triangle: [[0.001, 0.002, 0.0], [0.002, 0.002, 0.001], [0.002, 0.004, 0.001]], material: wall, groups: [base]}
+- {id: base.9, triangle: [[0.001, 0.002, 0.0], [0.002, 0.004, 0.001], [0.001, 0.004, 0.0]], material: wall, groups: [base]}
+- {id: base.10, triangle: [[0.001, 0.004, 0.0], [0.002, 0.004, 0.001], [0.002, 0.006, 0.001]], material: wall, groups: [base]}
+- {id: base.11, triangle: [[0.001, 0.004, 0.0], [0.002, 0.006, 0.001], [0.001, 0.006, 0.0]], material: wall, groups: [base]}
+- {id: base.12, triangle: [[0.002, 0.0, 0.001], [0.003, 0.0, 0.0], [0.003, 0.002, 0.0]], material: wall, groups: [base]}
+- {id: base.13, triangle: [[0.002, 0.0, 0.001], [0.003, 0.002, 0.0], [0.002, 0.002, 0.001]], material: wall, groups: [base]}
+- {id: base.14, triangle: [[0.002, 0.002, 0.001], [0.003, 0.002, 0.0], [0.003, 0.004, 0.0]], material: wall, groups: [base]}
+- {id: base.15, triangle: [[0.002, 0.002, 0.001], [0.003, 0.004, 0.0], [0.002, 0.004, 0.001]], material: wall, groups: [base]}
+- {id: base.16, triangle: [[0.002, 0.004, 0.001], [0.003, 0.004, 0.0], [0.003, 0.006, 0.0]], material: wall, groups: [base]}
+- {id: base.17, triangle: [[0.002, 0.004, 0.001], [0.003, 0.006, 0.0], [0.002, 0.006, 0.001]], material: wall, groups: [base]}
+- {id: base.18, triangle: [[0.003, 0.0, 0.0], [0.004, 0.0, 0.001], [0.004, 0.002, 0.001]], material: wall, groups: [base]}
+- {id: base.19, triangle: [[0.003, 0.0, 0.0], [0.004, 0.002, 0.001], [0.003, 0.002, 0.0]], material: wall, groups: [base]}
+- {id: base.20, triangle: [[0.003, 0.002, 0.0], [0.004, 0.002, 0.001], [0.004, 0.004, 0.001]], material: wall, groups: [base]}
+- {id: base.21, triangle: [[0.003, 0.002, 0.0], [0.004, 0.004, 0.001], [0.003, 0.004, 0.0]], material: wall, groups: [base]}
+- {id: base.22, triangle: [[0.003, 0.004, 0.0], [0.004, 0.004, 0.001], [0.004, 0.006, 0.001]], material: wall, groups: [base]}
+- {id: base.23, triangle: [[0.003, 0.004, 0.0], [0.004, 0.006, 0.001], [0.003, 0.006, 0.0]], material: wall, groups: [base]}
+- {id: base.24, triangle: [[0.004, 0.0, 0.001], [0.005, 0.0, 0.0], [0.005, 0.002, 0.0]], material: wall, groups: [base]}
+- {id: base.25, triangle: [[0.004, 0.0, 0.001], [0.005, 0.002, 0.0], [0.004, 0.002, 0.001]], material: wall, groups: [base]}
+- {id: base.26, triangle: [[0.004, 0.002, 0.001], [0.005, 0.002, 0.0], [0.005, 0.004, 0.0]], material: wall, groups: [base]}
+- {id: base.27, triangle: [[0.004, 0.002, 0.001], [0.005, 0.004, 0.0], [0.004, 0.004, 0.001]], material: wall, groups: [base]}
+- {id: base.28, triangle: [[0.004, 0.004, 0.001], [0.005, 0.004, 0.0], [0.005, 0.006, 0.0]], material: wall, groups: [base]}
+- {id: base.29, triangle: [[0.004, 0.004, 0.001], [0.005, 0.006, 0.0], [0.004, 0.006, 0.001]], material: wall, groups: [base]}
+- {id: base.30, triangle: [[0.005, 0.0, 0.0], [0.006, 0.0, 0.001], [0.006, 0.002, 0.001]], material: wall, groups: [base]}
+- {id: base.31, triangle: [[0.005, 0.0, 0.0], [0.006, 0.002, 0.001], [0.005, 0.002, 0.0]], material: wall, groups: [base]}
+- {id: base.32, triangle: [[0.005, 0.002, 0.0], [0.006, 0.002, 0.001], [0.006, 0.004, 0.001]], material: wall, groups: [base]}
+- {id: base.33, triangle: [[0.005, 0.002, 0.0], [0.006, 0.004, 0.001], [0.005, 0.004, 0.0]], material: wall, groups: [base]}
+- {id: base.34, triangle: [[0.005, 0.004, 0.0], [0.006, 0.004, 0.001], [0.006, 0.006, 0.001]], material: wall, groups: [base]}
+- {id: base.35, triangle: [[0.005, 0.004, 0.0], [0.006, 0.006, 0.001], [0.005, 0.006, 0.0]], material: wall, groups: [base]}
+- {id: lid.0, triangle: [[0.001, 0.0, 0.0186666667], [0.002, 0.0, 0.0196666667], [0.002, 0.002, 0.0196666667]], material: wall,
+  groups: [lid]}
+- {id: lid.1, triangle: [[0.001, 0.0, 0.0186666667], [0.002, 0.002, 0.0196666667], [0.001, 0.002, 0.0186666667]], material: wall,
+  groups: [lid]}
+- {id: lid.2, triangle: [[0.001, 0.002, 0.0186666667], [0.002, 0.002, 0.0196666667], [0.002, 0.004, 0.0196666667]], material: wall,
+  groups: [lid]}
+- {id: lid.3, triangle: [[0.001, 0.002, 0.0186666667], [0.002, 0.004, 0.0196666667], [0.001, 0.004, 0.0186666667]], material: wall,
+  groups: [lid]}
+- {id: lid.4, triangle: [[0.001, 0.004, 0.0186666667], [0.002, 0.004, 0.0196666667], [0.002, 0.006, 0.0196666667]], material: wall,
+  groups: [lid]}
+- {id: lid.5, triangle: [[0.001, 0.004, 0.0186666667], [0.002, 0.006, 0.0196666667], [0.001, 0.006, 0.0186666667]], material: wall,
+  groups: [lid]}
+- {id: lid.6, triangle: [[0.002, 0.0, 0.0196666667], [0.003, 0.0, 0.0186666667], [0.003, 0.002, 0.0186666667]], material: wall,
+  groups: [lid]}
+- {id: lid.7, triangle: [[0.002, 0.0, 0.0196666667], [0.003, 0.002, 0.0186666667], [0.002, 0.002, 0.0196666667]], material: wall,
+  groups: [lid]}
+- {id: lid.8, triangle: [[0.002, 0.002, 0.0196666667], [0.003, 0.002, 0.0186666667], [0.003, 0.004, 0.0186666667]], material: wall,
+  groups: [lid]}
+- {id: lid.9, triangle: [[0.002, 0.002, 0.0196666667], [0.003, 0.004, 0.0186666667], [0.002, 0.004, 0.0196666667]], material: wall,
+  groups: [lid]}
+- {id: lid.10, triangle: [[0.002, 0.004, 0.0196666667], [0.003, 0.004, 0.0186666667], [0.003, 0.006, 0.0186666667]], material: wall,
+  groups: [lid]}
+- {id: lid.11, triangle: [[0.002, 0.004, 0.0196666667], [0.003, 0.006, 0.0186666667], [0.002, 0.006, 0.0196666667]], material: wall,
+  groups: [lid]}
+- {id: lid.12, triangle: [[0.003, 0.0, 0.0186666667], [0.004, 0.0, 0.0196666667], [0.004, 0.002, 0.0196666667]], material: wall,
+  groups: [lid]}
+- {id: lid.13, triangle: [[0.003, 0.0, 0.0186666667], [0.004, 0.002, 0.0196666667], [0.003, 0.002, 0.0186666667]], material: wall,
+  groups: [lid]}
+- {id: lid.14, triangle: [[0.003, 0.002, 0.0186666667], [0.004, 0.002, 0.0196666667], [0.004, 0.004, 0.0196666667]], material: wall,
+  groups: [lid]}
+- {id: lid.15, triangle: [[0.003, 0.002, 0.0186666667], [0.004, 0.004, 0.0196666667], [0.003, 0.004, 0.0186666667]], material: wall,
+  groups: [lid]}
+- {id: lid.16, triangle: [[0.003, 0.004, 0.0186666667], [0.004, 0.004, 0.0196666667], [0.004, 0.006, 0.0196666667]], material: wall,
+  groups: [lid]}
+- {id: lid.17, triangle: [[0.003, 0.004, 0.0186666667], [0.004, 0.006, 0.0196666667], [0.003, 0.006, 0.0186666667]], material: wall,
+  groups: [lid]}
+- {id: lid.18, triangle: [[0.004, 0.0, 0.0196666667], [0.005, 0.0, 0.0186666667], [0.005, 0.002, 0.0186666667]], material: wall,
+  groups: [lid]}
+- {id: lid.19, triangle: [[0.004, 0.0, 0.0196666667], [0.005, 0.002, 0.0186666667], [0.004, 0.002, 0.0196666667]], material: wall,
+  groups: [lid]}
+- {id: lid.20, triangle: [[0.004, 0.002, 0.0196666667], [0.005, 0.002, 0.0186666667], [0.005, 0.004, 0.0186666667]], material: wall,
+  groups: [lid]}
+- {id: lid.21, triangle: [[0.004, 0.002, 0.0196666667], [0.005, 0.004, 0.0186666667], [0.004, 0.004, 0.0196666667]], material: wall,
+  groups: [lid]}
+- {id: lid.22, triangle: [[0.004, 0.004, 0.0196666667], [0.005, 0.004, 0.0186666667], [0.005, 0.006, 0.0186666667]], material: wall,
+  groups: [lid]}
+- {id: lid.23, triangle: [[0.004, 0.004, 0.0196666667], [0.005, 0.006, 0.0186666667], [0.004, 0.006, 0.0196666667]], material: wall,
+  groups: [lid]}
+- {id: lid.24, triangle: [[0.005, 0.0, 0.0186666667], [0.006, 0.0, 0.0196666667], [0.006, 0.002, 0.0196666667]], material: wall,
+  groups: [lid]}
+- {id: lid.25, triangle: [[0.005, 0.0, 0.0186666667], [0.006, 0.002, 0.0196666667], [0.005, 0.002, 0.0186666667]], material: wall,
+  groups: [lid]}
+- {id: lid.26, triangle: [[0.005, 0.002, 0.0186666667], [0.006, 0.002, 0.0196666667], [0.006, 0.004, 0.0196666667]], material: wall,
+  groups: [lid]}
+- {id: lid.27, triangle: [[0.005, 0.002, 0.0186666667], [0.006, 0.004, 0.0196666667], [0.005, 0.004, 0.0186666667]], material: wall,
+  groups: [lid]}
+- {id: lid.28, triangle: [[0.005, 0.004, 0.0186666667], [0.006, 0.004, 0.0196666667], [0.006, 0.006, 0.0196666667]], material: wall,
+  groups: [lid]}
+- {id: lid.29, triangle: [[0.005, 0.004, 0.0186666667], [0.006, 0.006, 0.0196666667], [0.005, 0.006, 0.0186666667]], material: wall,
+  groups: [lid]}
+- {id: lid.30, triangle: [[0.006, 0.0, 0.0196666667], [0.007, 0.0, 0.0186666667], [0.007, 0.002, 0.0186666667]], material: wall,
+  groups: [lid]}
+- {id: lid.31, triangle: [[0.006, 0.0, 0.0196666667], [0.007, 0.002, 0.0186666667], [0.006, 0.002, 0.0196666667]], material: wall,
+  groups: [lid]}
+- {id: lid.32, triangle: [[0.006, 0.002, 0.0196666667], [0.007, 0.002, 0.0186666667], [0.007, 0.004, 0.0186666667]], material: wall,
+  groups: [lid]}
+- {id: lid.33, triangle: [[0.006, 0.002, 0.0196666667], [0.007, 0.004, 0.0186666667], [0.006, 0.004, 0.0196666667]], material: wall,
+  groups: [lid]}
+- {id: lid.34, triangle: [[0.006, 0.004, 0.0196666667], [0.007, 0.004, 0.0186666667], [0.007, 0.006, 0.0186666667]], material: wall,
+  groups: [lid]}
+- {id: lid.35, triangle: [[0.006, 0.004, 0.0196666667], [0.007, 0.006, 0.0186666667], [0.006, 0.006, 0.0196666667]], material: wall,
+  groups: [lid]}
 wall_drivers:
 - kind: shear_lid
   walls: [lid]
   area: 3.6e-05
   direction: [0.0, 0.0, -1.0]
   shear_direction: [1.0, 0.0, 0.0]
-  gain: 2.54620201e-05
-  shear_gain: 0.000229158181
+  gain: 7.63860602e-05
+  shear_gain: 7.63860602e-05
   max_speed: 0.0296441683
   approach_speed: 0.1
   frequency: 50.0
@@ -96,13 +202,13 @@ wall_drivers:
   - {until: 0.151800515, stress: 2650.0}
   - {until: 0.556601887, stress: 2650.0, value: 0.0494069471}
   - {until: 0.607202058, stress: 1810.0, mode: stress, value: 0.0}
-  - {stress: 1810.0, value: 0.0494069471}
+  - {stress: 1810.0, value: 0.0247034736}
 - kind: sinusoidal
   walls: [base]
   frequency: 50.0
   v_peak: 0.0
   direction: [0.0, 1.0, 0.0]
   start: 0.151800515
-integration: {dt: 8.89226753e-07, duration: 0.65780223}
+integration: {dt: 8.89226753e-07, duration: 0.708402401}
 diagnostics:
-- {kind: shear_cell, lid: lid, base: base, every: 0.00043853482, layer: 0.001}
+- {kind: shear_cell, lid: lid, base: base, every: 0.000472268268, layer: 0.001, gap_offset: 0.001}

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from granflow.config.loader import read_yaml, validate
 from granflow.engine.layout import FB_FX, FB_FZ, N_FB
@@ -96,7 +97,8 @@ def test_scaling_numbers_do_not_depend_on_particle_size():
 def test_shipped_configs_are_the_builders_and_validate():
     for name, spec in shear_cell.shipped_specs().items():
         path = SMALL.parent / name
-        assert read_yaml(path) == shear_cell.config(spec), f"{path} is stale: regenerate it"
+        built = shear_cell.config(spec, *shear_cell.shipped_part(name))
+        assert yaml.safe_load(path.read_text()) == built, f"{path} is stale: regenerate it"
     cfg = validate(read_yaml(SMALL), str(SMALL))
     assert cfg.dimension == 3
     lid = cfg.wall_drivers[0]
@@ -133,20 +135,32 @@ def test_trial_row_names_what_is_missing():
         shear_cell.trial_row(m, v_peak=0.0)
 
 
-@pytest.mark.slow  # about 60 s of cycling (264 spheres, 3e5 steps) plus a cold compile
 def test_small_cell_holds_its_preshear_stress(tmp_path):
+    """Issue 15's acceptance test: a small cell (264 spheres between sawtooth walls, 3e5 steps,
+    about 35 s of cycling; the kernel is the one test_shipped_configs compiles for small.yaml,
+    on one thread) reaches a steady pre-shear normal stress within 5 % of its servo target,
+    and shears inside the bed, not at its walls."""
     from granflow.experiment import run_experiment
 
-    raw = read_yaml(SMALL)
+    raw = {**read_yaml(SMALL), "threads": 1}
     cfg = validate(raw, str(SMALL))
     res = run_experiment(cfg, tmp_path / "run.h5", echo=lambda *a, **k: None, progress=False)
     m = res.measured
     target = m["shear_cell.sigma_pre_target"]
-    # the servo holds the steady pre-shear normal stress within 5 % of its target
+    # the servo holds the steady pre-shear normal stress within 5 % of its target, and it is
+    # steady: a straight line through it moves by less than 10 % across the window it is
+    # averaged over (sigma fluctuates by about 2 % in a cell this small; measured: +3.8 %;
+    # a servo still approaching its target, as the first cell's was at 0.2 strain, moves 15 %)
     assert abs(m["shear_cell.sigma_pre"] - target) < 0.05 * target
+    assert abs(m["shear_cell.sigma_pre_drift"]) < 0.10
+    # the walls' grooves carry the layers next to them: most of the lid's velocity is taken
+    # up inside the bed (planes with friction 2 slipped by 0.06-0.28 at each wall)
+    assert abs(m["shear_cell.slip_lid"]) < 0.15 and abs(m["shear_cell.slip_base"]) < 0.15
+    assert m["shear_cell.contacts_pre"] > 0
     # and the sheared sample carries a shear stress, of the order of its normal stress
     assert 0.1 * target < m["shear_cell.tau_pre"] < 2.0 * target
-    # the shear stage runs at its own (lower) normal stress
+    # the shear stage runs at its own (lower) normal stress: the servo's lag through failure
+    # stays within 10 % (measured: +3.0 %)
     sigma_t = m["shear_cell.sigma_target"]
     assert abs(m["shear_cell.sigma"] - sigma_t) < 0.1 * sigma_t
     assert 0.3 < m["shear_cell.porosity"] < 0.8
@@ -171,3 +185,57 @@ def test_sweep_warm_key_of_a_slot_engine_config():
     other = validate({**read_yaml(SMALL), "contact": {**read_yaml(SMALL)["contact"],
                                                       "friction_rule": "min"}}, str(SMALL))
     assert warm_key(other, "0") != key
+
+
+def test_preshear_and_shear_parts_of_a_trial():
+    """The split trial (config part "preshear", then "shear" from its checkpoint) is the whole
+    trial's config, cut at the end of the pre-shear."""
+    spec = shear_cell.shipped_specs()["small.yaml"]
+    whole = shear_cell.config(spec)
+    pre = shear_cell.config(spec, "preshear", "p")
+    sh = shear_cell.config(spec, "shear", "p")
+    t0, t1, t2, t3 = spec.stage_ends
+    assert pre["integration"]["duration"] == pytest.approx(t1, rel=1e-8)
+    assert pre["output"] == {"path": "p.h5"}
+    assert sh["start_from"] == {"checkpoint": "p.checkpoint.h5", "time": "continue"}
+    assert "pack" not in sh
+    assert sh["integration"]["duration"] == pytest.approx(t3 - t1, rel=1e-8)
+    for part in (pre, sh):
+        rest = {k: v for k, v in part.items() if k not in ("integration", "output", "start_from")}
+        assert rest == {k: v for k, v in whole.items() if k in rest}
+    with pytest.raises(ValueError, match="part 'bad' is not one of"):
+        shear_cell.config(spec, "bad")
+
+
+def test_table_of_a_sweep_takes_the_preshear_from_its_fills(tmp_path):
+    import h5py
+
+    fills = []
+    for seed, tau_pre in ((1, 2100.0), (2, 2500.0)):
+        out = tmp_path / f"f{seed}" / "run.h5"
+        out.parent.mkdir()
+        with h5py.File(out, "w") as f:
+            g = f.create_group("summary")
+            for k, v in {"sigma_pre": 2650.0 + seed, "tau_pre": tau_pre, "rho_b": 1300.0,
+                         "porosity": 0.5}.items():
+                g.attrs[f"shear_cell.{k}"] = v
+        fills.append({"run_id": f"f{seed}", "status": "ok", "action": "", "pack.seed": seed,
+                      "wall_s": 1.0, "error": "", "output": str(out)})
+    with (tmp_path / "fills.csv").open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(fills[0]))
+        w.writeheader()
+        w.writerows(fills)
+    runs = [{"run_id": f"k{k}", "status": "ok", "pack.seed": seed, "shear_cell.sigma": s,
+             "shear_cell.tau_peak": 0.9 * s} for k, (seed, s) in
+            enumerate([(1, 2232.0), (2, 2232.0), (1, 1111.0), (2, 1111.0)])]
+    with (tmp_path / "summary.csv").open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(runs[0]))
+        w.writeheader()
+        w.writerows(runs)
+    path = shear_cell.table_from_sweep(tmp_path / "summary.csv",
+                                       tmp_path / "sim_yield_locus_0mms_YL1.csv", v_peak=0.0)
+    with path.open(newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [float(r["tau_pre_kPa"]) for r in rows] == pytest.approx([2.1, 2.5, 2.1, 2.5])
+    assert [float(r["sigma_pre_kPa"]) for r in rows] == pytest.approx([2.651, 2.652, 2.651, 2.652])
+    assert [float(r["tau_kPa"]) for r in rows] == pytest.approx([2.0088, 2.0088, 0.9999, 0.9999])
