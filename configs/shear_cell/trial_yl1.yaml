@@ -29,7 +29,7 @@
 #   beta_n: 0.1
 #   inertial_number: 0.005
 #   consolidation_time: 150.0
-#   preshear_strain: 2.0
+#   preshear_strain: 4.0
 #   unload_time: 50.0
 #   shear_strain: 0.25
 #   max_speed: 0.03
@@ -200,8 +200,8 @@ wall_drivers:
   vibration_start: 0.151800515
   stages:
   - {until: 0.151800515, stress: 2650.0}
-  - {until: 0.556601887, stress: 2650.0, value: 0.0494069471}
-  - {until: 0.607202058, stress: 1810.0, mode: stress, value: 0.0}
+  - {until: 0.961403259, stress: 2650.0, value: 0.0494069471}
+  - {until: 1.01200343, stress: 1810.0, mode: stress, value: 0.0}
   - {stress: 1810.0, value: 0.0247034736}
 - kind: sinusoidal
   walls: [base]
@@ -209,6 +209,6 @@ wall_drivers:
   v_peak: 0.0
   direction: [0.0, 1.0, 0.0]
   start: 0.151800515
-integration: {dt: 8.89226753e-07, duration: 0.708402401}
+integration: {dt: 8.89226753e-07, duration: 1.11320377}
 diagnostics:
-- {kind: shear_cell, lid: lid, base: base, every: 0.000472268268, layer: 0.001, gap_offset: 0.001}
+- {kind: shear_cell, lid: lid, base: base, every: 0.000742135849, layer: 0.001, gap_offset: 0.001}

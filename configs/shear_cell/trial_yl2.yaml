@@ -29,7 +29,7 @@
 #   beta_n: 0.1
 #   inertial_number: 0.005
 #   consolidation_time: 150.0
-#   preshear_strain: 2.0
+#   preshear_strain: 4.0
 #   unload_time: 50.0
 #   shear_strain: 0.25
 #   max_speed: 0.03
@@ -200,8 +200,8 @@ wall_drivers:
   vibration_start: 0.122776446
   stages:
   - {until: 0.122776446, stress: 4051.0}
-  - {until: 0.450180303, stress: 4051.0, value: 0.0610866353}
-  - {until: 0.491105786, stress: 2514.0, mode: stress, value: 0.0}
+  - {until: 0.77758416, stress: 4051.0, value: 0.0610866353}
+  - {until: 0.818509643, stress: 2514.0, mode: stress, value: 0.0}
   - {stress: 2514.0, value: 0.0305433176}
 - kind: sinusoidal
   walls: [base]
@@ -209,6 +209,6 @@ wall_drivers:
   v_peak: 0.0
   direction: [0.0, 1.0, 0.0]
   start: 0.122776446
-integration: {dt: 8.89226753e-07, duration: 0.57295675}
+integration: {dt: 8.89226753e-07, duration: 0.900360607}
 diagnostics:
-- {kind: shear_cell, lid: lid, base: base, every: 0.000381971167, layer: 0.001, gap_offset: 0.001}
+- {kind: shear_cell, lid: lid, base: base, every: 0.000600240405, layer: 0.001, gap_offset: 0.001}

@@ -99,7 +99,7 @@ class ShearCellSpec:
     # procedure
     inertial_number: float = 5e-3
     consolidation_time: float = 150.0  # in t_sigma = d sqrt(rho / sigma_pre)
-    preshear_strain: float = 2.0  # tau still rises at 0.6 (docs/studies/shear-cell.md)
+    preshear_strain: float = 4.0  # tau levels off near 2.5 in the 12 d cell (shear-cell.md)
     unload_time: float = 50.0  # in t_sigma
     shear_strain: float = 0.25
     max_speed: float = 0.03  # in sqrt(sigma_pre / rho)

@@ -26,7 +26,12 @@ end of the run; each names its normal stress target ``stress`` (Pa). Why: the th
 test is consolidation, pre-shear to steady state at sigma_pre, unloading, then shear at a lower
 normal stress to failure (docs/studies/shear-cell.md); one run holds the whole procedure.
 Stability rules of the two servos: as for ``servo`` (gain < 0.5 A / (k_n n_c dt), and gain c_n
-n_c / A well below 1 with a contact dashpot c_n).
+n_c / A well below 1 with a contact dashpot c_n; n_c the contacts on the lid, which the
+``shear_cell`` diagnostic records). Lag: the normal servo is proportional, so while the sample
+dilates (or compacts) at a rate zdot the lid follows only with sigma - stress = zdot / gain
+(dilation through failure: sigma above its target). Keep that lag small by a gain near the
+stability rules and a slower shear where the sample dilates; the shear tester's builder does
+both (granflow.studies.shear_cell.ShearCellSpec.gain, docs/studies/shear-cell.md, "The servo").
 """
 from __future__ import annotations
 

@@ -239,3 +239,23 @@ def test_table_of_a_sweep_takes_the_preshear_from_its_fills(tmp_path):
     assert [float(r["tau_pre_kPa"]) for r in rows] == pytest.approx([2.1, 2.5, 2.1, 2.5])
     assert [float(r["sigma_pre_kPa"]) for r in rows] == pytest.approx([2.651, 2.652, 2.651, 2.652])
     assert [float(r["tau_kPa"]) for r in rows] == pytest.approx([2.0088, 2.0088, 0.9999, 0.9999])
+
+
+def test_servo_gains_keep_the_stability_rules():
+    """The shipped cells' normal servo is inside shear_lid's two stability limits for the lid
+    contacts it was measured to have, the shear servo has the normal gain (on sawtooth faces a
+    shear motion meets the normal stiffness), and the factors follow the rule's formulas."""
+    for name, spec in shear_cell.shipped_specs().items():
+        f = spec.servo_factors()
+        assert f["stiffness"] < 0.5 and f["dashpot"] < 1.0, (name, f)
+        lid = shear_cell.config(spec, *shear_cell.shipped_part(name))["wall_drivers"][0]
+        assert lid["gain"] == pytest.approx(spec.gain, rel=1e-8)
+        assert lid["shear_gain"] == lid["gain"]
+    spec = shear_cell.ShearCellSpec()
+    k_w = 0.5 * spec.k1 * spec.k2_k1
+    n_per_area = spec.lid_contacts / spec.d**2
+    assert spec.servo_factors()["stiffness"] == pytest.approx(
+        spec.gain * k_w * n_per_area * spec.dt, rel=1e-12)
+    # doubling the gain doubles both factors; eight times the shipped gain breaks both rules
+    big = replace(spec, gain_factor=8 * 0.15)
+    assert big.servo_factors()["stiffness"] > 0.5 and big.servo_factors()["dashpot"] > 1.0
