@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 
 from granflow.config import ConfigError, load_config, validate
 from tests.conftest import CONFIGS, two_balls
+from tests.shipped import STEPS, few_steps, shipped_run_configs
 
 BASE = two_balls()
 
@@ -148,40 +149,12 @@ def test_physical_values_accepted(mu, beta):
     assert cfg.materials["ball"].friction == mu
 
 
-def shipped_run_configs(slot_engine: bool) -> list:
-    """The shipped run configs (not fragments with a leading underscore, not sweep files) of
-    one engine: the slot engine's have a ``contact:`` section."""
-    from granflow.config.loader import read_yaml
-
-    paths = [p for p in sorted(CONFIGS.rglob("*.yaml"))
-             if not p.name.startswith("_") and "sweeps" not in p.parts]
-    return [p for p in paths if ("contact" in read_yaml(p)) == slot_engine]
-
-
-def test_every_shipped_config_validates_and_runs(tmp_path):
-    """A config that passes `granflow validate` must run (a few steps of each; the slot
-    engine's configs: tests/slots/test_shipped_configs.py). Configs that start from another
-    run's saved state run after it, from its checkpoint (written here into tmp_path)."""
-    from granflow.config.loader import read_yaml
-    from granflow.experiment import run_experiment
-    from granflow.io import checkpoint
-
-    paths = shipped_run_configs(slot_engine=False)
-    assert paths
-    later = [p for p in paths if "start_from" in read_yaml(p)]
-    written: dict[str, str] = {}
-    for k, p in enumerate([p for p in paths if p not in later] + later):
-        # one thread: the slot engine then compiles its serial cycle (half the compile time)
-        over = ["integration.duration=null", "integration.steps=50", "threads=1",
-                f"output.path={tmp_path / f'{k}.h5'}"]
-        raw = read_yaml(p)
-        if "start_from" in raw:
-            ckpt = raw["start_from"]["checkpoint"]
-            assert ckpt in written, f"{p}: nothing shipped writes {ckpt}"
-            over.append(f"start_from.checkpoint={written[ckpt]}")
-        cfg = load_config(p, over)
-        res = run_experiment(cfg, cfg.output.path, echo=lambda *a: None, progress=False)
-        assert res.sim.step == 50 or res.sim.stop_reason, p
-        original = read_yaml(p).get("output", {}).get("path")
-        if original:
-            written[str(checkpoint.path_for(original))] = str(checkpoint.path_for(cfg.output.path))
+@pytest.mark.parametrize("path", shipped_run_configs(),
+                         ids=lambda p: p.relative_to(CONFIGS).with_suffix("").as_posix())
+def test_every_shipped_config_validates(path, tmp_path):
+    """Every shipped run config, of both engines, passes `granflow validate` with the overrides
+    its run tests give it (they run: tests/test_shipped_runs.py for the short form,
+    tests/slots/test_shipped_configs.py for the slot engine's)."""
+    cfg = load_config(path, few_steps(tmp_path / "run.h5"))
+    assert cfg.contact is not None  # translated into slots, or written as slots
+    assert cfg.integration.steps == STEPS and cfg.threads == 1
