@@ -17,8 +17,9 @@ drv the place of its driver in the fused cycle (-1: none), drow its row of Table
 ``Pairs`` (ball-ball candidates, sorted by (i, j)): i, j, sh (cap, D) the periodic shift of j,
 act, hist (cap, width) the sub-models' history, t0 creation time, t1 (cap, 3) the contact's
 tangent (3D; carried step to step), cf (cap, NCF) stored quantities for the energy pass, pf
-(cap, NPF) the pair's force on i (D), lever-free torque part n x F_t (R), slot torque (R), and
-half the overlap (for the contact-point lever arm).
+(cap, NPF), the parallel cycle's force rows: row Index.jrow[k] holds pair k's force on i (D),
+lever-free torque part n x F_t (R), slot torque (R), and half the overlap (for the
+contact-point lever arm); zero while the pair does not touch.
 
 ``WallPairs``: i, w, act, hist, t0, t1, cf, wf (cap, 3) the wall's force on particle i (N) and
 wt (cap, 3) its torque on i (N m; 2D: column 0, about z).

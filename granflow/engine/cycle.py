@@ -17,8 +17,9 @@ ball-ball and ball-wall contacts (the same lifecycle for both).
 
 Layout (bit-identical for any thread count): pass 1 goes through the pair list particle by
 particle; particle i's share of its pairs (i, j) is summed in registers and added after them,
-j's share goes into frc/trq directly (one thread) or into the pair's row of ``pairs.pf``,
-which pass 2 gathers per particle in pair order before adding i's own sum; pass 2 adds the
+j's share goes into frc/trq directly (one thread) or into row idx.jrow[k] of ``pairs.pf`` (j's
+rows in pair order; rows of pairs that do not touch are zero), which pass 2 sweeps per
+particle before adding i's own sum; pass 2 adds the
 wall contacts and integrates. Partial sums are combined in chunk order. Conventions and energy
 bookkeeping: docs/physics.md.
 """
@@ -251,7 +252,7 @@ def _pair_chunk(c, nch, P, pairs, idx, tab, f, iv, ev, dt, chunk):
     istart[i]:istart[i+1] of the pair list; chunks hold whole particles and about equal pair
     counts, fixed by the pair list alone). i's share of the forces is summed
     in registers and added to frc/trq after its pairs (one thread) or left there for pass 2;
-    j's share goes to frc/trq directly (one thread) or into the pair's row of pairs.pf."""
+    j's share goes to frc/trq directly (one thread) or into j's row jrow[k] of pairs.pf."""
     pos = P.pos
     vel = P.vel
     omg = P.omg
@@ -348,7 +349,7 @@ def _pair_chunk(c, nch, P, pairs, idx, tab, f, iv, ev, dt, chunk):
             if ROLLING or TWISTING:
                 mx, my, mz = _slot_torque(out, nx, ny, nz, ax, ay, az, bx, by, bz)
             # i's share: summed here (registers), added once after i's pairs; j's share: into
-            # frc/trq directly (one thread) or into the pair's row for pass 2
+            # frc/trq directly (one thread) or into j's row for pass 2
             afx += fx
             afy += fy
             afz += fz
