@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -31,9 +32,17 @@ def granflow(*args, timeout=300, **extra_env) -> subprocess.CompletedProcess:
                           stdin=subprocess.DEVNULL)
 
 
+def _default_interrupt() -> None:
+    """In the child before it starts: Ctrl-C with its default meaning, as a terminal's Ctrl-C
+    reaches a command in the foreground. A process that inherits SIGINT ignored (the test
+    worker's may be, after other tests in it) keeps ignoring it, as Python and POSIX say."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def start(*args, stdin=subprocess.DEVNULL, **extra_env) -> subprocess.Popen:
     return subprocess.Popen(granflow_cmd(*args), cwd=ROOT, env=env(**extra_env), stdin=stdin,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_default_interrupt if os.name != "nt" else None)
 
 
 def assert_ended(r, code: int, *names: str) -> str:
