@@ -69,7 +69,7 @@ def sanitise_engine_cache() -> None:
               walls.image_point, walls.translate, walls.closest_on_triangle,
               mesh_merge.block_end, mesh_merge.merge_triangle_contacts,
               wall_bins.wall_box, wall_bins.find_wall_pairs_binned, frame.tangent_basis,
-              frame.kinematics, frame.slot_torque, loop.run_chunk, loop.n_chunks, loop.blocks,
+              frame.kinematics, frame.slot_torque, loop.run_chunk, loop.n_chunks, loop.threaded,
               loop.pair_blocks, loop.wall_blocks, loop.particle_blocks, loop.pair_phase,
               loop.wall_phase, loop.particle_phase)
     stamp = Path(cached[0]._cache.cache_path) / "granflow-engine-sources.sha256"

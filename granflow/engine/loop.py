@@ -53,12 +53,11 @@ def n_chunks(n):
 
 
 @njit(cache=True, **INNER)
-def blocks(nch, link):
-    """Threads a pass runs on for nch chunks (1: a plain call); one for a cycle fused for one
-    thread (it adds pair forces to both particles at once: chunk order matters)."""
-    if link[F_DIRECT]:
-        return min(nch, 1)
-    return min(nch, max(1, link[F_THREADS]))
+def threaded(nch, link):
+    """Whether a pass over nch chunks runs in a parallel region (else a plain call): never for
+    a cycle fused for one thread (it adds pair forces to both particles at once: chunk order
+    matters), nor on one thread or for one chunk."""
+    return not link[F_DIRECT] and link[F_THREADS] > 1 and nch > 1
 
 
 # The passes on more than one thread. Parallel regions compile slowly (numba's parfor
@@ -74,7 +73,7 @@ GRAB = 4
 
 
 @njit(cache=True, parallel=True, **INNER)
-def pair_blocks(nb, nch, P, pairs, idx, tab, f, iv, ev, dt, chunk):
+def pair_blocks(nch, P, pairs, idx, tab, f, iv, ev, dt, chunk):
     for b in prange((nch + GRAB - 1) // GRAB):
         c0 = b * GRAB
         _pair_chunks(tab.link, c0, min(c0 + GRAB, nch), nch, P, pairs, idx, tab, f, iv, ev, dt,
@@ -82,7 +81,7 @@ def pair_blocks(nb, nch, P, pairs, idx, tab, f, iv, ev, dt, chunk):
 
 
 @njit(cache=True, parallel=True, **INNER)
-def wall_blocks(nb, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk):
+def wall_blocks(nch, P, W, wpairs, tab, f, iv, ev, dt, chunk):
     for b in prange((nch + GRAB - 1) // GRAB):
         c0 = b * GRAB
         _wall_chunks(tab.link, c0, min(c0 + GRAB, nch), nch, P, W, wpairs, tab, f, iv, ev, dt,
@@ -90,7 +89,7 @@ def wall_blocks(nb, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk):
 
 
 @njit(cache=True, parallel=True, **INNER)
-def particle_blocks(nb, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk):
+def particle_blocks(nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk):
     for b in prange((nch + GRAB - 1) // GRAB):
         c0 = b * GRAB
         _particle_chunks(tab.link, c0, min(c0 + GRAB, nch), nch, P, W, pairs, wpairs, idx, tab,
@@ -102,9 +101,8 @@ def particle_blocks(nb, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chun
 @njit(cache=True, no_cfunc_wrapper=True)
 def pair_phase(P, pairs, idx, tab, f, iv, ev, dt, chunk):
     nch = n_chunks(iv[K.I_NPAIRS])
-    nb = blocks(nch, tab.link)
-    if nb > 1:
-        pair_blocks(nb, nch, P, pairs, idx, tab, f, iv, ev, dt, chunk)
+    if threaded(nch, tab.link):
+        pair_blocks(nch, P, pairs, idx, tab, f, iv, ev, dt, chunk)
     else:
         _pair_chunks(tab.link, 0, nch, nch, P, pairs, idx, tab, f, iv, ev, dt, chunk)
 
@@ -112,9 +110,8 @@ def pair_phase(P, pairs, idx, tab, f, iv, ev, dt, chunk):
 @njit(cache=True, no_cfunc_wrapper=True)
 def wall_phase(P, W, wpairs, tab, f, iv, ev, dt, chunk):
     nch = n_chunks(iv[K.I_NWPAIRS])
-    nb = blocks(nch, tab.link)
-    if nb > 1:
-        wall_blocks(nb, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk)
+    if threaded(nch, tab.link):
+        wall_blocks(nch, P, W, wpairs, tab, f, iv, ev, dt, chunk)
     else:
         _wall_chunks(tab.link, 0, nch, nch, P, W, wpairs, tab, f, iv, ev, dt, chunk)
 
@@ -122,9 +119,8 @@ def wall_phase(P, W, wpairs, tab, f, iv, ev, dt, chunk):
 @njit(cache=True, no_cfunc_wrapper=True)
 def particle_phase(P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk):
     nch = n_chunks(P.pos.shape[0])
-    nb = blocks(nch, tab.link)
-    if nb > 1:
-        particle_blocks(nb, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk)
+    if threaded(nch, tab.link):
+        particle_blocks(nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt, chunk)
     else:
         _particle_chunks(tab.link, 0, nch, nch, P, W, pairs, wpairs, idx, tab, pdc, f, iv, dt,
                          chunk)

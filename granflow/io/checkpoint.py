@@ -437,13 +437,10 @@ def _upgrade_force_rows(state: dict) -> None:
     jrow = np.zeros_like(jlist)
     jrow[jlist[:n]] = np.arange(n)
     idx["jrow"] = jrow
-    for name in ("pairs", "spairs"):
-        pf = np.asarray(state[name]["pf"])
-        if name == "pairs" and pf.shape[1]:
-            rows = np.zeros_like(pf)
-            rows[jrow[:n]] = pf[:n]
-            pf = rows
-        state[name]["pf"] = pf
+    pf = np.asarray(state["pairs"]["pf"])  # (the spare list's rows are scratch)
+    rows = np.zeros_like(pf)
+    rows[jrow[:n]] = pf[:n]
+    state["pairs"]["pf"] = rows
 
 
 def _zeros_like(buf):

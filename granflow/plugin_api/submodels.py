@@ -107,7 +107,6 @@ class SubModel(Conformance):
         return None
 
 
-
 def has_range(cls) -> bool:
     """Whether a sub-model class may act beyond touch (it defines ``interaction_range``): the
     fused cycle tests separations against the ranges only when one does."""
